@@ -1,0 +1,32 @@
+# Every target sets itself up on first use: .venv, torch (CPU build) first, the project, the pose models.
+VENV   := .venv
+PY     := $(VENV)/bin/python
+CLI    := $(VENV)/bin/pose2drone
+STAMP  := $(VENV)/.installed
+DATA   ?= ../shared/data
+
+.PHONY: setup models demo test bench
+
+$(STAMP): pyproject.toml
+	test -x $(PY) || python3 -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	# The pinned CPU build first, so the project's torch range is already met.
+	$(PY) -m pip install -q torch==2.13.0
+	$(PY) -m pip install -q -e '.[dev]'
+	# djitellopy is only the reference client of a cross-check; its own deps would add a second OpenCV.
+	$(PY) -m pip install -q --no-deps djitellopy==2.5.0
+	touch $@
+
+setup: $(STAMP)
+
+models: $(STAMP)
+	$(CLI) models fetch
+
+demo: models
+	$(CLI) perceive $(DATA)/gestures
+
+test: models
+	$(PY) -m pytest
+
+bench: models
+	$(PY) bench/perception.py

@@ -1,0 +1,43 @@
+"""The `pose2drone` command: one subcommand module each under pose2drone/commands/."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import sys
+
+from pose2drone.config import ConfigError
+
+# Each module has register(subparsers); its parser sets `run` to a function(args) -> exit code.
+COMMAND_MODULES = (
+    "pose2drone.commands.models",
+    "pose2drone.commands.perceive",
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="pose2drone", description=__doc__)
+    parser.add_argument("--config", help="TOML file overlaid on the defaults")
+    parser.add_argument("-v", "--verbose", action="store_true", help="log debug messages")
+    subparsers = parser.add_subparsers(dest="command", required=True)
+    for name in COMMAND_MODULES:
+        importlib.import_module(name).register(subparsers)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    logging.basicConfig(
+        level=logging.DEBUG if args.verbose else logging.WARNING,
+        format="%(levelname)s %(name)s: %(message)s",
+    )
+    try:
+        return int(args.run(args) or 0)
+    except ConfigError as exc:
+        print(f"pose2drone: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,35 @@
+"""`pose2drone models fetch|status`."""
+
+from __future__ import annotations
+
+import argparse
+
+from pose2drone.perception.models import ModelError, fetch_models, model_status, models_dir
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("models", help="fetch or inspect the pose models")
+    actions = parser.add_subparsers(dest="models_action", required=True)
+    fetch = actions.add_parser("fetch", help="download the mediapipe wheel with pip and cache its pose models")
+    fetch.add_argument("--force", action="store_true", help="fetch even when the cache is valid")
+    fetch.set_defaults(run=_fetch)
+    status = actions.add_parser("status", help="say which models are cached and valid")
+    status.set_defaults(run=_status)
+
+
+def _fetch(args: argparse.Namespace) -> int:
+    try:
+        directory = fetch_models(force=args.force)
+    except ModelError as exc:
+        print(f"pose2drone: {exc}")
+        return 1
+    print(f"pose models ready in {directory}")
+    return 0
+
+
+def _status(args: argparse.Namespace) -> int:
+    status = model_status()
+    print(f"models directory: {models_dir()}")
+    for name, state in status.items():
+        print(f"  {name}: {state}")
+    return 0 if set(status.values()) == {"ok"} else 1

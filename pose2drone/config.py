@@ -1,0 +1,248 @@
+"""One config tree of dataclasses, loaded from TOML. Paper thresholds carry the paper's defaults."""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+
+class ConfigError(ValueError):
+    """A config file or value that cannot be used; the message names the key."""
+
+
+@dataclass(frozen=True)
+class PoseConfig:
+    num_threads: int = 2
+    max_people: int = 4
+    # The detector runs on a tracked scene only every K frames to find newcomers.
+    detect_every: int = 10
+    detection_min_score: float = 0.5
+    # Far-away people: besides the whole frame the detector sweeps square tiles of this fraction of
+    # the frame's short side (one tile per search while tracking, all of them on a new scene).
+    detection_tile_fraction: float = 0.6
+    detection_tile_overlap: float = 0.25
+    nms_iou: float = 0.3
+    # Landmark model's pose-presence flag under which a track is dropped.
+    presence_min: float = 0.5
+    # A newcomer needs more: in the tiles the detector also fires on chairs and clutter, which
+    # the landmark model half believes (0.5-0.9) and sees lying sideways. Operators stand, so a
+    # new track must score this high and have its torso within this angle of upright. Once
+    # tracked, a person may bend or sit without losing the track.
+    newcomer_min_presence: float = 0.9
+    newcomer_max_tilt_deg: float = 50.0
+    # A BlazePose point counts as seen above this visibility score. Lower than BlazePose's own 0.5:
+    # a wrist in front of the chest (arms crossed) scores about 0.5 yet is placed well.
+    joint_min_visibility: float = 0.3
+    # Two candidates whose shoulder and hip centres lie within this many torso lengths are one person.
+    same_person_tolerance: float = 0.35
+    # ROI enlargement around the alignment circle, as BlazePose's graphs do.
+    roi_scale: float = 1.25
+
+
+@dataclass(frozen=True)
+class ViewConfig:
+    # Side if shoulder width d(2,5) <= gamma * nose-to-neck d(0,1) (the paper's γ).
+    gamma: float = 0.5
+
+
+@dataclass(frozen=True)
+class VideoConfig:
+    tello_video_port: int = 11111
+    tello_video_host: str = "0.0.0.0"
+    # A source that produced no frame for this long reports itself stalled.
+    stall_timeout_s: float = 1.0
+    # The Tello sends its H.264 in datagrams of this size; a shorter one ends a chunk run and a
+    # longer one is not from the drone, so it is dropped and counted.
+    tello_datagram_bytes: int = 1460
+    # Stream bytes without a decodable picture after which the decoder starts afresh (a noise
+    # flood must not grow memory); a 960x720 keyframe is about 20-150 kB.
+    tello_max_pending_bytes: int = 2_000_000
+    # Kernel receive buffer, so a decode hiccup does not overflow the socket.
+    tello_socket_buffer_bytes: int = 4 * 1024 * 1024
+
+
+@dataclass(frozen=True)
+class TelloConfig:
+    """Tello SDK 2.0 over UDP (bridges/tello_udp.py); calibration of the full scales: sitl_configs/README.md."""
+
+    host: str = "192.168.10.1"
+    command_port: int = 8889
+    # Where our command socket binds; 0 = any free port (the Tello answers to the sender's port).
+    local_host: str = "0.0.0.0"
+    local_command_port: int = 0
+    # The Tello always sends its state to port 8890 of the client that sent `command`.
+    state_port: int = 8890
+    command_timeout_s: float = 1.0
+    # takeoff/land answer only when done, which takes seconds on a real drone.
+    motion_timeout_s: float = 10.0
+    retries: int = 3
+    # State silent this long = link lost (the Tello sends it at about 10 Hz).
+    link_timeout_s: float = 1.0
+    rc_rate_hz: float = 20.0
+    # The Tello lands itself after 15 s without a command; we send one well before that.
+    keepalive_s: float = 5.0
+    emergency_repeats: int = 3
+    stream_video: bool = True
+    # Speed at rc ±100 on each axis (m/s, deg/s), measured as sitl_configs/README.md describes.
+    full_scale_horizontal_mps: float = 1.0
+    full_scale_vertical_mps: float = 1.0
+    full_scale_yaw_dps: float = 100.0
+
+
+@dataclass(frozen=True)
+class MavlinkConfig:
+    """MAVLink offboard / GUIDED velocity control (bridges/mavlink.py); SITL notes in sitl_configs/."""
+
+    connect: str = "udpin:0.0.0.0:14540"
+    baud: int = 57600
+    # We speak as an onboard computer (MAV_COMP_ID_ONBOARD_COMPUTER) of system 245.
+    source_system: int = 245
+    source_component: int = 191
+    heartbeat_hz: float = 1.0
+    setpoint_rate_hz: float = 20.0
+    # Vehicle heartbeat silent this long = link lost.
+    link_timeout_s: float = 2.0
+    connect_timeout_s: float = 10.0
+    ack_timeout_s: float = 1.0
+    retries: int = 3
+    takeoff_height_m: float = 1.5
+    # How long takeoff / land may take before we call it failed.
+    takeoff_timeout_s: float = 20.0
+    land_timeout_s: float = 30.0
+    # Zero setpoints streamed before asking PX4 for OFFBOARD (it refuses without a stream).
+    offboard_prime_s: float = 0.5
+
+
+@dataclass(frozen=True)
+class GestureProfile:
+    """Arm-state rules, the paper's exact intervals (kept as the `paper` profile for Table II).
+
+    Angles are unsigned (0..180°), so an interval (lo, hi) around 180° reads as "within 180 - lo
+    of straight": the paper's (140, 220) is ±40° of a straight line.
+    """
+
+    straight_deg: tuple[float, ...] = (140.0, 220.0)
+    perpendicular_deg: tuple[float, ...] = (60.0, 120.0)
+    # Over / Under need the upper point this many shoulder widths above the lower one.
+    level_margin: float = 0.1
+    # forearm_up / forearm_down also need the forearm within this of the image vertical (180 = off).
+    forearm_max_tilt_deg: float = 180.0
+    # A frontal gesture needs the torso (neck over hips) within this of upright (180 = off).
+    upright_max_tilt_deg: float = 180.0
+    # Side gestures: the upper arm against the neck-to-hip direction.
+    side_torso_deg: tuple[float, ...] = (60.0, 120.0)
+
+    def __post_init__(self) -> None:
+        for name in ("straight_deg", "perpendicular_deg", "side_torso_deg"):
+            lo_hi = getattr(self, name)
+            if len(lo_hi) != 2 or not lo_hi[0] < lo_hi[1]:
+                raise ConfigError(f"gestures profile {name}: expected [low, high], got {list(lo_hi)}")
+
+
+@dataclass(frozen=True)
+class LooseGestureProfile(GestureProfile):
+    """The default profile, for people who hold their arms loosely and for 2D perspective.
+
+    Real arms sit 20-30° off level and a photo adds foreshortening, so Straight gets ±50° of the
+    paper's ±40°. Widening alone would let hands-on-hips (upper arm ~55° down, forearm slanting
+    in to the hip) read as Down, and a lying or bending body read as any gesture; two
+    principled gates keep that out: a forearm "up" or "down" must point within 35° of vertical,
+    and frontal gestures need an upright torso (within 30°).
+    """
+
+    straight_deg: tuple[float, ...] = (130.0, 230.0)
+    forearm_max_tilt_deg: float = 35.0
+    upright_max_tilt_deg: float = 30.0
+
+
+@dataclass(frozen=True)
+class GestureConfig:
+    profile: str = "default"  # "default" or "paper"
+    default: LooseGestureProfile = field(default_factory=LooseGestureProfile)
+    paper: GestureProfile = field(default_factory=GestureProfile)
+    # A joint below this confidence counts as unseen (OpenPose reports weak joints as low scores).
+    joint_min_confidence: float = 0.1
+    # The paper's temporal stability: N consecutive frames; the same gesture again after t.
+    stable_frames: int = 3
+    repeat_after_s: float = 0.625
+    # TOML files whose gestures are added to the built-in table (pose2drone/gestures/table.toml).
+    extra_tables: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.profile not in ("default", "paper"):
+            raise ConfigError(f"gestures.profile: expected 'default' or 'paper', got {self.profile!r}")
+        if self.stable_frames < 1:
+            raise ConfigError("gestures.stable_frames: expected at least 1")
+
+    @property
+    def active_profile(self) -> GestureProfile:
+        return self.paper if self.profile == "paper" else self.default
+
+
+@dataclass(frozen=True)
+class Config:
+    pose: PoseConfig = field(default_factory=PoseConfig)
+    view: ViewConfig = field(default_factory=ViewConfig)
+    video: VideoConfig = field(default_factory=VideoConfig)
+    gestures: GestureConfig = field(default_factory=GestureConfig)
+    tello: TelloConfig = field(default_factory=TelloConfig)
+    mavlink: MavlinkConfig = field(default_factory=MavlinkConfig)
+
+
+def _build(cls: type, data: dict[str, Any], where: str) -> Any:
+    if not isinstance(data, dict):
+        raise ConfigError(f"{where or 'config'}: expected a table, got {type(data).__name__}")
+    hints = typing.get_type_hints(cls)
+    known = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - set(known))
+    if unknown:
+        raise ConfigError(f"{where or 'config'}: unknown key(s) {', '.join(unknown)}")
+    values: dict[str, Any] = {}
+    for name, value in data.items():
+        key = f"{where}.{name}" if where else name
+        values[name] = _coerce(hints[name], value, key)
+    return cls(**values)
+
+
+def _coerce(hint: Any, value: Any, key: str) -> Any:
+    if dataclasses.is_dataclass(hint):
+        return _build(hint, value, key)
+    origin = typing.get_origin(hint)
+    if origin in (typing.Union, types.UnionType):
+        for option in typing.get_args(hint):
+            if option is type(None) and value is None:
+                return None
+        hint = next(a for a in typing.get_args(hint) if a is not type(None))
+        origin = typing.get_origin(hint)
+    if origin is tuple:
+        (item,) = {a for a in typing.get_args(hint) if a is not Ellipsis}
+        if not isinstance(value, list):
+            raise ConfigError(f"{key}: expected a list")
+        return tuple(_coerce(item, v, key) for v in value)
+    if hint is float and isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    if hint in (int, float, str, bool) and (type(value) is not hint):
+        raise ConfigError(f"{key}: expected {hint.__name__}, got {value!r}")
+    return value
+
+
+def load_config(path: str | Path | None = None) -> Config:
+    """The defaults, overlaid with a TOML file when one is given."""
+    if path is None:
+        return Config()
+    try:
+        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(f"config file not found: {path}") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path}: not valid TOML ({exc})") from None
+    return _build(Config, data, "")
+
+
+def config_as_dict(config: Any) -> dict[str, Any]:
+    return dataclasses.asdict(config)

@@ -1,0 +1,1 @@
+"""Gestures: arm states, the gesture table, temporal stability, and their evaluation."""

@@ -1,0 +1,1 @@
+"""BlazePose (detector + full landmark model) run on LiteRT, written from the model cards' specs."""

@@ -1,0 +1,170 @@
+"""The messages that cross a box's wall (DESIGN.md): small, immutable, nothing else."""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+
+import numpy as np
+
+NUM_JOINTS = 18
+
+
+class Joint(enum.IntEnum):
+    """OpenPose / COCO-18 joint order, the paper's."""
+
+    NOSE = 0
+    NECK = 1
+    R_SHOULDER = 2
+    R_ELBOW = 3
+    R_WRIST = 4
+    L_SHOULDER = 5
+    L_ELBOW = 6
+    L_WRIST = 7
+    R_HIP = 8
+    R_KNEE = 9
+    R_ANKLE = 10
+    L_HIP = 11
+    L_KNEE = 12
+    L_ANKLE = 13
+    R_EYE = 14
+    L_EYE = 15
+    R_EAR = 16
+    L_EAR = 17
+
+
+@dataclass(frozen=True, eq=False)
+class Frame:
+    """One camera image: H×W×3 uint8 BGR, capture time on the monotonic clock, running index."""
+
+    image: np.ndarray
+    t: float
+    index: int
+
+    @property
+    def width(self) -> int:
+        return int(self.image.shape[1])
+
+    @property
+    def height(self) -> int:
+        return int(self.image.shape[0])
+
+
+@dataclass(frozen=True, eq=False)
+class Skeleton:
+    """18 joints in pixels (NaN where unseen) with a confidence each (0 where unseen)."""
+
+    xy: np.ndarray  # (18, 2) float64
+    confidence: np.ndarray  # (18,) float64
+    track_id: int = -1
+
+    def __post_init__(self) -> None:
+        xy = np.asarray(self.xy, dtype=np.float64).reshape(NUM_JOINTS, 2)
+        conf = np.asarray(self.confidence, dtype=np.float64).reshape(NUM_JOINTS)
+        unseen = ~np.isfinite(xy).all(axis=1) | ~np.isfinite(conf) | (conf <= 0)
+        xy = xy.copy()
+        conf = conf.copy()
+        xy[unseen] = np.nan
+        conf[unseen] = 0.0
+        xy.setflags(write=False)
+        conf.setflags(write=False)
+        object.__setattr__(self, "xy", xy)
+        object.__setattr__(self, "confidence", conf)
+
+    def seen(self, joint: int, min_confidence: float = 0.0) -> bool:
+        return bool(self.confidence[joint] > min_confidence)
+
+    def point(self, joint: int) -> np.ndarray:
+        return self.xy[joint]
+
+
+class View(enum.Enum):
+    FRONT = "Front"
+    SIDE = "Side"
+    BACK = "Back"
+    AMBIGUOUS = "Ambiguous"
+
+
+@dataclass(frozen=True)
+class Box:
+    """Axis-aligned box in pixels, x0 <= x1, y0 <= y1."""
+
+    x0: float
+    y0: float
+    x1: float
+    y1: float
+
+    @property
+    def width(self) -> float:
+        return self.x1 - self.x0
+
+    @property
+    def height(self) -> float:
+        return self.y1 - self.y0
+
+    @property
+    def area(self) -> float:
+        return max(0.0, self.width) * max(0.0, self.height)
+
+    @property
+    def center(self) -> tuple[float, float]:
+        return ((self.x0 + self.x1) / 2.0, (self.y0 + self.y1) / 2.0)
+
+    def iou(self, other: Box) -> float:
+        ix = max(0.0, min(self.x1, other.x1) - max(self.x0, other.x0))
+        iy = max(0.0, min(self.y1, other.y1) - max(self.y0, other.y0))
+        inter = ix * iy
+        union = self.area + other.area - inter
+        return inter / union if union > 0 else 0.0
+
+
+class IdentityState(enum.Enum):
+    MATCHED = "matched"  # the face matched a registered template in this frame or recently
+    TRACKED = "tracked"  # followed by track / head box since the last match ("tracked, not seen")
+    FALLBACK = "fallback"  # nobody registered: the largest person stands in, for demos
+
+
+@dataclass(frozen=True, eq=False)
+class User:
+    skeleton: Skeleton
+    head_box: Box
+    name: str
+    state: IdentityState
+    confidence: float  # 0..1, how sure the identity is
+
+
+@dataclass(frozen=True)
+class GestureEvent:
+    name: str
+    t: float
+    frames: tuple[int, ...] = ()
+
+
+@dataclass(frozen=True)
+class Setpoint:
+    """Body-frame velocity: forward, right, up in m/s; yaw rate deg/s, positive clockwise from above."""
+
+    forward: float = 0.0
+    right: float = 0.0
+    up: float = 0.0
+    yaw_rate_dps: float = 0.0
+    t: float = 0.0
+
+    @property
+    def is_zero(self) -> bool:
+        return self.forward == 0.0 and self.right == 0.0 and self.up == 0.0 and self.yaw_rate_dps == 0.0
+
+
+HOVER = Setpoint()
+
+
+@dataclass(frozen=True)
+class Telemetry:
+    battery_pct: float = float("nan")
+    height_m: float = float("nan")
+    armed: bool = False
+    in_air: bool = False
+    link_alive: bool = False
+    vehicle: str = "unknown"
+    t: float = 0.0
+    extra: dict = field(default_factory=dict, compare=False)
