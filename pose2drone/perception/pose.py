@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 import math
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -42,6 +43,8 @@ class PoseStats:
     tracks_started: int
     tracks_lost: int
     frames_rejected: int
+    detector_seconds: float
+    landmark_seconds: float
 
 
 def _torso_anchor(hip_center: np.ndarray, shoulder_center: np.ndarray) -> tuple[np.ndarray, float]:
@@ -80,7 +83,7 @@ class PoseEstimator:
         self._next_tile = 0
         self._new_scene = True
         self._stats = dict(frames=0, detector_runs=0, landmark_runs=0, tracks_started=0, tracks_lost=0,
-                           frames_rejected=0)
+                           frames_rejected=0, detector_seconds=0.0, landmark_seconds=0.0)
 
     @property
     def stats(self) -> PoseStats:
@@ -118,7 +121,9 @@ class PoseEstimator:
         if not roi.usable:
             return None
         self._stats["landmark_runs"] += 1
+        start = time.perf_counter()
         landmarks = self._landmarks.predict(image, roi, others, own)
+        self._stats["landmark_seconds"] += time.perf_counter() - start
         if landmarks.pose_score < self._config.presence_min or not np.isfinite(landmarks.xy).all():
             return None
         return landmarks
@@ -157,7 +162,9 @@ class PoseEstimator:
     def _find_newcomers(self, image: np.ndarray, room: int) -> None:
         self._stats["detector_runs"] += 1
         self._frames_since_detection = 0
+        start = time.perf_counter()
         detections = self._detector.detect(image, self._config.max_people, self._search_regions(image))
+        self._stats["detector_seconds"] += time.perf_counter() - start
         for detection in detections:
             if room == 0:
                 break
@@ -191,9 +198,13 @@ class PoseEstimator:
         return Roi.from_alignment(detection.hip_center, detection.body_scale_point, self._config.roi_scale)
 
     def _is_tracked(self, detection: Detection) -> bool:
+        """The detection's torso keypoints match a track's, or its head box sits on a track's face."""
+        box_center = (detection.box[:2] + detection.box[2:]) / 2.0
+        box_width = float(detection.box[2] - detection.box[0])
         return any(
             _same_person(detection.hip_center, detection.shoulder_center, *_landmark_torso(t.landmarks),
                          self._config.same_person_tolerance)
+            or np.hypot(*(t.landmarks.face_center() - box_center)) < 0.5 * box_width
             for t in self._tracks
         )
 

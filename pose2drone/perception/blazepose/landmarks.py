@@ -15,6 +15,7 @@ NUM_LANDMARKS = 39  # 33 body points + 6 auxiliary (two of them place the next f
 VALUES_PER_LANDMARK = 5  # x, y, z, visibility logit, presence logit
 AUX_HIP_CENTER = 33
 AUX_SCALE_POINT = 34
+FACE_POINTS = 11  # 0 nose ... 10 mouth
 CORE_POINTS = (0, 2, 5, 7, 8, 11, 12, 23, 24)  # nose, eyes, ears, shoulders, hips
 # Output positions in the model: 0 landmarks (1×195), 1 pose flag (1×1, already a probability).
 LANDMARK_OUTPUTS = (0, 1)
@@ -31,6 +32,9 @@ class Landmarks:
         """Convex hull of head and torso, image pixels: what is surely this person. Arms are left
         out, since an arm around a neighbour would hide the neighbour too."""
         return cv2.convexHull(self.xy[list(CORE_POINTS)].astype(np.float32)).reshape(-1, 2)
+
+    def face_center(self) -> np.ndarray:
+        return self.xy[:FACE_POINTS].mean(axis=0)
 
     def next_roi(self, enlarge: float) -> Roi:
         """The ROI for the next frame from the auxiliary alignment points, as the tracker needs."""
