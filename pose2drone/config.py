@@ -30,11 +30,12 @@ class PoseConfig:
     # Landmark model's pose-presence flag under which a track is dropped.
     presence_min: float = 0.5
     # A newcomer needs more: in the tiles the detector also fires on chairs and clutter, which
-    # the landmark model half believes (0.5-0.9) and sees lying sideways. Operators stand, so a
-    # new track must score this high and have its torso within this angle of upright. Once
-    # tracked, a person may bend or sit without losing the track.
+    # the landmark model half believes. A new track must score this high in the landmark model
+    # and pass a second look: the detector on its own ROI, upright and filling the input, must
+    # score it at least this (real people 0.75-0.99 there, clutter 0-0.6). Once tracked, a
+    # person keeps the track on the presence flag alone.
     newcomer_min_presence: float = 0.9
-    newcomer_max_tilt_deg: float = 50.0
+    newcomer_min_second_look: float = 0.7
     # A BlazePose point counts as seen above this visibility score. Lower than BlazePose's own 0.5:
     # a wrist in front of the chest (arms crossed) scores about 0.5 yet is placed well.
     joint_min_visibility: float = 0.3
@@ -136,6 +137,13 @@ class GestureProfile:
     upright_max_tilt_deg: float = 180.0
     # Side gestures: the upper arm against the neck-to-hip direction.
     side_torso_deg: tuple[float, ...] = (60.0, 120.0)
+    # Foreshortening: a limb pointing at the camera has no meaningful 2D angle (0 = off).
+    # An arm state needs the upper arm at least this many shoulder widths long in the image,
+    min_upper_arm_ratio: float = 0.0
+    # a frontal gesture a torso (neck to hips, when seen) at least this many shoulder widths,
+    min_torso_ratio: float = 0.0
+    # a side gesture its arm (shoulder to wrist) at least this many nose-to-neck lengths.
+    min_side_arm_ratio: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("straight_deg", "perpendicular_deg", "side_torso_deg"):
@@ -148,16 +156,23 @@ class GestureProfile:
 class LooseGestureProfile(GestureProfile):
     """The default profile, for people who hold their arms loosely and for 2D perspective.
 
-    Real arms sit 20-30° off level and a photo adds foreshortening, so Straight gets ±50° of the
-    paper's ±40°. Widening alone would let hands-on-hips (upper arm ~55° down, forearm slanting
-    in to the hip) read as Down, and a lying or bending body read as any gesture; two
-    principled gates keep that out: a forearm "up" or "down" must point within 35° of vertical,
-    and frontal gestures need an upright torso (within 30°).
+    Real arms sit 20-30° off level, elbows at 50° or 130°, and a photo adds foreshortening, so
+    Straight and Perpendicular each get ±45° (the paper: ±40° and ±30°), meeting without a gap.
+    Wider classes alone would read hands-on-hips (upper arm ~55° down, forearm slanting in to
+    the hip) as Down, and a lying or bending body as anything; principled gates keep that out:
+    a forearm "up" or "down" points within 40° of vertical (held gestures: 99% within 37° in
+    the synthetic set), the torso stands within 30° of upright, and limbs seen end-on (pointing
+    at the camera) do not count. Ratios: upper arm / shoulder width is ~0.7 face on; torso /
+    shoulder width ~1.1; arm / nose-to-neck ~3 in a side view.
     """
 
-    straight_deg: tuple[float, ...] = (130.0, 230.0)
-    forearm_max_tilt_deg: float = 35.0
+    straight_deg: tuple[float, ...] = (135.0, 225.0)
+    perpendicular_deg: tuple[float, ...] = (45.0, 135.0)
+    forearm_max_tilt_deg: float = 40.0
     upright_max_tilt_deg: float = 30.0
+    min_upper_arm_ratio: float = 0.4
+    min_torso_ratio: float = 0.7
+    min_side_arm_ratio: float = 2.0
 
 
 @dataclass(frozen=True)

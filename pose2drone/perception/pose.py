@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import logging
-import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -179,7 +178,7 @@ class PoseEstimator:
             refined = self._predict(image, landmarks.next_roi(self._config.roi_scale), known)
             if refined is None or not self._same_landmarks(refined, landmarks):
                 continue  # it slid onto a neighbour or vanished: no stable person there
-            if not self._plausible_newcomer(refined) or any(
+            if not self._confirmed(image, refined) or any(
                     self._same_landmarks(refined, t.landmarks) for t in self._tracks):
                 continue
             landmarks = refined
@@ -188,11 +187,13 @@ class PoseEstimator:
             self._stats["tracks_started"] += 1
             room -= 1
 
-    def _plausible_newcomer(self, landmarks: Landmarks) -> bool:
-        hip, shoulder = _landmark_torso(landmarks)
-        down = hip - shoulder
-        tilt = math.degrees(math.atan2(abs(float(down[0])), float(down[1])))
-        return landmarks.pose_score >= self._config.newcomer_min_presence and tilt <= self._config.newcomer_max_tilt_deg
+    def _confirmed(self, image: np.ndarray, landmarks: Landmarks) -> bool:
+        if landmarks.pose_score < self._config.newcomer_min_presence:
+            return False
+        start = time.perf_counter()
+        score = self._detector.score_in(image, landmarks.next_roi(self._config.roi_scale))
+        self._stats["detector_seconds"] += time.perf_counter() - start
+        return score >= self._config.newcomer_min_second_look
 
     def _roi_from_detection(self, detection: Detection) -> Roi:
         return Roi.from_alignment(detection.hip_center, detection.body_scale_point, self._config.roi_scale)

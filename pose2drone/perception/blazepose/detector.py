@@ -10,9 +10,12 @@ import numpy as np
 from pose2drone.perception.blazepose.anchors import DETECTOR_INPUT_SIZE, ssd_anchor_centers
 from pose2drone.perception.blazepose.litert import TfliteModel
 from pose2drone.perception.blazepose.regions import Region
+from pose2drone.perception.blazepose.roi import Roi
 
 NUM_KEYPOINTS = 4  # hip centre, full-body scale point, shoulder centre, upper-body scale point
 SCORE_CLIP = 100.0
+# In a second look, the hip centre of the person meant lies this close to the crop's centre.
+CENTRED_FRACTION = 0.2
 
 
 @dataclass(frozen=True, eq=False)
@@ -95,6 +98,20 @@ class PersonDetector:
         boxes, keypoints, scores = (np.concatenate(parts) for parts in zip(*found))
         clusters = weighted_nms(boxes, keypoints, scores, self._nms_iou, max_count)
         return [Detection(box, kps, score) for box, kps, score in clusters]
+
+    def score_in(self, image_bgr: np.ndarray, roi: Roi) -> float:
+        """The best score of a person whose hip centre lies near the middle of this ROI, looked at
+        upright and filling the input: a second look that clutter seldom survives."""
+        to_image = roi.crop_to_image(DETECTOR_INPUT_SIZE)
+        crop = cv2.warpAffine(image_bgr, to_image, (DETECTOR_INPUT_SIZE, DETECTOR_INPUT_SIZE),
+                              flags=cv2.INTER_AREA | cv2.WARP_INVERSE_MAP, borderMode=cv2.BORDER_CONSTANT)
+        found = self._candidates(crop, Region(0, 0, DETECTOR_INPUT_SIZE, DETECTOR_INPUT_SIZE))
+        if found is None:
+            return 0.0
+        _, keypoints, scores = found
+        off_centre = np.hypot(*(keypoints[:, 0] - DETECTOR_INPUT_SIZE / 2.0).T)
+        centred = off_centre < CENTRED_FRACTION * DETECTOR_INPUT_SIZE
+        return float(scores[centred].max()) if centred.any() else 0.0
 
     def _candidates(self, image_bgr: np.ndarray, region: Region) -> tuple[np.ndarray, ...] | None:
         """Boxes, keypoints and scores above threshold in one region, in image pixels."""
