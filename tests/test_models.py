@@ -65,3 +65,13 @@ def test_fetch_reports_a_failed_download(tmp_path, monkeypatch):
     monkeypatch.setattr(models.subprocess, "run", lambda *a, **k: Failed())
     with pytest.raises(ModelError, match="no such version"):
         models.fetch_models(tmp_path)
+
+
+def test_status_command_says_what_is_there(tmp_path, monkeypatch, capsys):
+    from pose2drone.cli import main
+
+    assert main(["models", "status"]) == 0
+    assert capsys.readouterr().out.count(": ok") == 2
+    monkeypatch.setenv("POSE2DRONE_MODELS", str(tmp_path))
+    assert main(["models", "status"]) == 1
+    assert capsys.readouterr().out.count(": missing") == 2
