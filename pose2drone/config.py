@@ -144,6 +144,14 @@ class GestureProfile:
     min_torso_ratio: float = 0.0
     # a side gesture its arm (shoulder to wrist) at least this many nose-to-neck lengths.
     min_side_arm_ratio: float = 0.0
+    # forearm_up / forearm_down stand on an elbow held out to the side: the wrist at least this
+    # many shoulder widths outside its shoulder (hands on hips or at the ear rest inside; None = off).
+    min_hand_out: float | None = None
+    # A gesture is held: within the last hold_window_s no elbow or wrist may travel further than
+    # this many body sizes (~ shoulder widths): an arm sweeping through a gesture's shape on its
+    # way elsewhere is not one (None = off).
+    max_hold_motion: float | None = None
+    hold_window_s: float = 0.3
 
     def __post_init__(self) -> None:
         for name in ("straight_deg", "perpendicular_deg", "side_torso_deg"):
@@ -156,23 +164,26 @@ class GestureProfile:
 class LooseGestureProfile(GestureProfile):
     """The default profile, for people who hold their arms loosely and for 2D perspective.
 
-    Real arms sit 20-30° off level, elbows at 50° or 130°, and a photo adds foreshortening, so
-    Straight and Perpendicular each get ±45° (the paper: ±40° and ±30°), meeting without a gap.
-    Wider classes alone would read hands-on-hips (upper arm ~55° down, forearm slanting in to
-    the hip) as Down, and a lying or bending body as anything; principled gates keep that out:
-    a forearm "up" or "down" points within 40° of vertical (held gestures: 99% within 37° in
-    the synthetic set), the torso stands within 30° of upright, and limbs seen end-on (pointing
-    at the camera) do not count. Ratios: upper arm / shoulder width is ~0.7 face on; torso /
-    shoulder width ~1.1; arm / nose-to-neck ~3 in a side view.
+    Real arms sit 20-45° off level (BlazePose on the development photos: upper arms meant level
+    at β 135-173°), elbows meant square at 46-80°, so Straight opens to ±50° and Perpendicular
+    to 45°, the two meeting at 130° without a gap (the paper: ±40° and ±30°, a gap 120-140°);
+    a side gesture's arm may sag or lift 40° off square to the torso (the paper: 30°).
+    Wider classes alone read hands-on-hips (β 126-138°, elbow ~100°) as Down and a lying or
+    bending body as anything; principled gates keep that out: the wrist of a forearm up or
+    down stands outside its shoulder, the torso within 30° of upright, and limbs seen end-on
+    (pointing at the camera) do not count. Ratios face on: upper arm / shoulder width ~0.7,
+    torso / shoulder width ~1.1; in a side view arm / nose-to-neck ~3.
     """
 
-    straight_deg: tuple[float, ...] = (135.0, 225.0)
-    perpendicular_deg: tuple[float, ...] = (45.0, 135.0)
-    forearm_max_tilt_deg: float = 40.0
+    straight_deg: tuple[float, ...] = (130.0, 230.0)
+    perpendicular_deg: tuple[float, ...] = (45.0, 130.0)
+    side_torso_deg: tuple[float, ...] = (50.0, 130.0)
     upright_max_tilt_deg: float = 30.0
     min_upper_arm_ratio: float = 0.4
-    min_torso_ratio: float = 0.7
+    min_torso_ratio: float = 1.0
     min_side_arm_ratio: float = 2.0
+    min_hand_out: float | None = 0.3
+    max_hold_motion: float | None = 0.15
 
 
 @dataclass(frozen=True)
@@ -200,6 +211,200 @@ class GestureConfig:
 
 
 @dataclass(frozen=True)
+class IdentityConfig:
+    """Who the user is (perception/identity): head box, dlib face match, track following."""
+
+    # The head box is the hull of the head joints widened by this fraction of its longer side.
+    head_box_margin: float = 0.1
+    # dlib's own threshold on the face-descriptor distance.
+    match_threshold: float = 0.6
+    # Which registered user to follow; "" = whoever registered is matched first.
+    user: str = ""
+    # A matched track's face is checked again after this many frames (the embedding is costly:
+    # 0.2-0.6 s on a CPU without BLAS); a face that did not match is retried after retry_frames.
+    recheck_frames: int = 300
+    retry_frames: int = 30
+    max_embeddings_per_frame: int = 1
+    # A face narrower than this gives no trustworthy embedding.
+    min_face_px: int = 24
+    # A head box that moves more than this many widths in one frame is someone else (an id swap).
+    jump_widths: float = 1.0
+    # After losing the user's track, the nearest head box within this many widths of the last
+    # one is taken for the user (the paper's rule), for up to forget_frames frames.
+    reacquire_widths: float = 2.0
+    forget_frames: int = 90
+    # Nor may its height differ by more than this factor (someone nearer or farther, passing by).
+    same_size_ratio: float = 1.3
+    # "Tracked, not seen": confidence halves every this many frames since the last face match.
+    tracked_half_life_frames: int = 150
+
+    def __post_init__(self) -> None:
+        for name in ("recheck_frames", "retry_frames", "max_embeddings_per_frame", "forget_frames",
+                     "tracked_half_life_frames"):
+            if getattr(self, name) < 1:
+                raise ConfigError(f"identity.{name}: expected at least 1")
+        if not 0 < self.match_threshold:
+            raise ConfigError("identity.match_threshold: expected a positive number")
+
+
+@dataclass(frozen=True)
+class DistanceConfig:
+    """How far the user is (perception/distance)."""
+
+    # "regression" (the default network), "paper" (the paper's classifier with its continuous
+    # post-processing) or "geometric" (the pinhole baseline with average human sizes).
+    method: str = "regression"
+    # A model file from `pose2drone distance train`; "" = the one shipped for the method.
+    model: str = ""
+
+    def __post_init__(self) -> None:
+        if self.method not in ("regression", "paper", "geometric"):
+            raise ConfigError(f"distance.method: expected regression, paper or geometric, got {self.method!r}")
+
+
+@dataclass(frozen=True)
+class PidGains:
+    """One PID: output = kp·e + ki·∫e + kd·de/dt, clamped to ±output_limit; the integral term
+    alone never exceeds ±integral_limit (anti-windup, with conditional integration)."""
+
+    kp: float = 0.0
+    ki: float = 0.0
+    kd: float = 0.0
+    output_limit: float = 1.0
+    integral_limit: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not (self.output_limit > 0 and self.integral_limit >= 0):
+            raise ConfigError("pid: output_limit must be positive and integral_limit not negative")
+
+
+@dataclass(frozen=True)
+class FollowConfig:
+    """Face following (control/follow.py); gains tuned in the simulator (docs/control.md)."""
+
+    target_distance_cm: float = 200.0
+    # Head-box offsets are fractions of the frame (−0.5..0.5); inside the dead band they count as 0.
+    dead_band: float = 0.02
+    distance_dead_band_cm: float = 5.0
+    # yaw rate (deg/s) from the horizontal offset, positive = head right of centre = turn clockwise.
+    yaw: PidGains = field(default_factory=lambda: PidGains(kp=160.0, ki=40.0, kd=0.0, output_limit=60.0,
+                                                           integral_limit=30.0))
+    # climb (m/s) from the vertical offset, positive = head above centre.
+    vertical: PidGains = field(default_factory=lambda: PidGains(kp=1.5, ki=0.2, kd=0.0, output_limit=0.5,
+                                                                integral_limit=0.2))
+    # forward speed (m/s) from the distance error in metres, positive = too far; the derivative
+    # is the distance filter's own rate estimate.
+    forward: PidGains = field(default_factory=lambda: PidGains(kp=1.0, ki=0.3, kd=0.0, output_limit=0.8,
+                                                               integral_limit=0.3))
+    # Feed-forward of the user's own speed away from us (our speed + the distance's rate), times
+    # this (0 = plain PID). Our speed is the commanded one through a first-order lag of
+    # vehicle_response_s, as no bridge reports body velocity.
+    velocity_feed_forward: float = 1.0
+    vehicle_response_s: float = 0.25
+    # Unseen user: turn towards where they were last seen (dead-reckoned through our own yaw) at
+    # this rate, for up to search_s, once they are at least search_min_deg off the optical axis.
+    search_rate_dps: float = 60.0
+    search_s: float = 3.0
+    search_min_deg: float = 20.0
+    # The camera's horizontal field of view (the Tello's 960×720 at 82.6° diagonal), to turn a
+    # head offset into a bearing.
+    camera_horizontal_fov_deg: float = 70.2
+    # The filtered head estimate stands in for this long after the last frame that showed the user.
+    hold_estimate_s: float = 0.3
+
+
+@dataclass(frozen=True)
+class ManeuverConfig:
+    """Gesture maneuvers (control/maneuvers.py): the paper's amounts, flown as smooth profiles."""
+
+    move_cm: float = 40.0
+    rotate_deg: float = 90.0
+    speed_mps: float = 0.4
+    yaw_rate_dps: float = 60.0
+    # Raised-cosine ramps at both ends of every profile.
+    ramp_s: float = 0.4
+    circle_speed_mps: float = 0.6
+    circle_turn_deg: float = 90.0
+    # Gestures arriving this soon after a maneuver ended are ignored: the user lowers their arms.
+    cooldown_s: float = 1.0
+    # A gesture held on is one command: the recognizer repeats it every repeat_after_s while it
+    # is held, and an event this close to the previous one of the same name is that same hold.
+    held_gap_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        if min(self.move_cm, self.rotate_deg, self.speed_mps, self.yaw_rate_dps, self.circle_speed_mps,
+               self.circle_turn_deg) <= 0 or self.ramp_s < 0:
+            raise ConfigError("maneuvers: amounts and speeds must be positive, ramp_s not negative")
+
+
+@dataclass(frozen=True)
+class ManualConfig:
+    """Keyboard flying (control/modes.py): a key press commands this speed for hold_s (key repeat renews it)."""
+
+    speed_mps: float = 0.5
+    yaw_rate_dps: float = 45.0
+    hold_s: float = 0.3
+
+
+@dataclass(frozen=True)
+class SmootherConfig:
+    """Kalman filters (control/smoother.py), constant-velocity models per axis."""
+
+    # Setpoint stream: process noise (units/s² spectral density) and measurement noise (units²).
+    setpoint_process_noise: float = 40.0
+    setpoint_measurement_noise: float = 0.01
+    # Follow measurements: head centre as a fraction of the frame, distance in cm.
+    head_process_noise: float = 0.5
+    head_measurement_noise: float = 1e-4
+    distance_process_noise: float = 1000.0
+    distance_measurement_noise: float = 100.0
+    # A measurement further than this many standard deviations from the prediction is skipped as an
+    # outlier; three in a row restart the filter there.
+    gate_sigmas: float = 5.0
+
+
+@dataclass(frozen=True)
+class SafetyConfig:
+    """The safety supervisor (control/safety.py): last before the backend."""
+
+    max_horizontal_mps: float = 1.0
+    max_vertical_mps: float = 0.8
+    max_yaw_rate_dps: float = 90.0
+    perception_timeout_s: float = 0.3
+    user_lost_hover_s: float = 3.0
+    user_lost_land_s: float = 20.0
+    height_ceiling_m: float = 3.0
+    battery_floor_pct: float = 15.0
+
+    def __post_init__(self) -> None:
+        if not 0 < self.user_lost_hover_s <= self.user_lost_land_s:
+            raise ConfigError("safety: expected 0 < user_lost_hover_s <= user_lost_land_s")
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """The closed-loop simulator (sim/drone.py, sim/closed_loop.py): simulated time, fixed seed."""
+
+    seed: int = 7
+    control_hz: float = 30.0
+    perception_fps: float = 15.0
+    # Capture to result, as a pose estimator on a laptop adds.
+    perception_latency_s: float = 0.1
+    # Each body velocity axis and the yaw rate follow their setpoint with this time constant.
+    velocity_tau_s: float = 0.25
+    yaw_tau_s: float = 0.15
+    max_horizontal_mps: float = 2.0
+    max_vertical_mps: float = 1.0
+    max_yaw_rate_dps: float = 120.0
+    # Quadratic drag (1/m): what the vehicle's own speed loop leaves uncorrected.
+    drag_per_m: float = 0.05
+    takeoff_height_m: float = 1.0
+    climb_mps: float = 0.6
+    # The distance estimate's relative noise (1 sigma) where ground truth stands in for the model.
+    distance_noise: float = 0.05
+
+
+@dataclass(frozen=True)
 class Config:
     pose: PoseConfig = field(default_factory=PoseConfig)
     view: ViewConfig = field(default_factory=ViewConfig)
@@ -207,6 +412,14 @@ class Config:
     gestures: GestureConfig = field(default_factory=GestureConfig)
     tello: TelloConfig = field(default_factory=TelloConfig)
     mavlink: MavlinkConfig = field(default_factory=MavlinkConfig)
+    identity: IdentityConfig = field(default_factory=IdentityConfig)
+    follow: FollowConfig = field(default_factory=FollowConfig)
+    maneuvers: ManeuverConfig = field(default_factory=ManeuverConfig)
+    manual: ManualConfig = field(default_factory=ManualConfig)
+    smoother: SmootherConfig = field(default_factory=SmootherConfig)
+    safety: SafetyConfig = field(default_factory=SafetyConfig)
+    sim: SimConfig = field(default_factory=SimConfig)
+    distance: DistanceConfig = field(default_factory=DistanceConfig)
 
 
 def _build(cls: type, data: dict[str, Any], where: str) -> Any:

@@ -1,0 +1,217 @@
+"""One bridge wired to its fake, seen through the same questions, for the contract suite.
+
+Each harness starts a fake endpoint on loopback, builds its bridge with short timeouts, and
+answers in the bridge's own terms: which setpoints went on the wire (decoded back to forward,
+right, up m/s and yaw deg/s), how the fake moved (north/forward, east/right, height, yaw
+clockwise), and knobs to make the endpoint silent, refuse, or send garbage.
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+import struct
+import time
+from dataclasses import dataclass
+
+from pymavlink.dialects.v20 import ardupilotmega as mav
+
+from bridges.base import BackendBase
+from bridges.mavlink import MavlinkBackend
+from bridges.mavlink_protocol import FORCE_DISARM, Autopilot
+from bridges.tello_protocol import RC_LIMIT, FullScale
+from bridges.tello_udp import TelloBackend
+from fakes.fake_tello import LOOPBACK, FakeTello, free_udp_port
+from fakes.fake_vehicle import FakeVehicle
+from pose2drone.config import MavlinkConfig, TelloConfig
+from pose2drone.types import Setpoint
+
+LINK_TIMEOUT_S = 0.3
+TAKEOFF_HEIGHT_M = 1.0
+
+
+@dataclass(frozen=True)
+class Pose:
+    north_m: float
+    east_m: float
+    height_m: float
+    yaw_deg: float
+
+
+class Harness(abc.ABC):
+    name: str
+    vehicle: str
+    rate_hz: float
+    # Smallest step the wire can carry per axis (Tello rc is integer percent of full scale).
+    resolution: Setpoint
+    backend: BackendBase
+
+    @abc.abstractmethod
+    def __enter__(self) -> Harness: ...
+
+    @abc.abstractmethod
+    def __exit__(self, *exc: object) -> None: ...
+
+    @abc.abstractmethod
+    def wire_setpoints(self) -> list[tuple[float, Setpoint]]: ...
+
+    @abc.abstractmethod
+    def pose(self) -> Pose: ...
+
+    @abc.abstractmethod
+    def set_silent(self, silent: bool) -> None: ...
+
+    @abc.abstractmethod
+    def refuse_takeoff(self) -> None: ...
+
+    @abc.abstractmethod
+    def send_garbage(self) -> None: ...
+
+    @abc.abstractmethod
+    def emergency_times(self) -> list[float]: ...
+
+    @abc.abstractmethod
+    def motors_on(self) -> bool: ...
+
+    def wait_for(self, predicate, timeout_s: float = 2.0) -> bool:  # type: ignore[no-untyped-def]
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if predicate():
+                return True
+            time.sleep(0.01)
+        return bool(predicate())
+
+
+class TelloHarness(Harness):
+    name = vehicle = "tello"
+    rate_hz = 20.0
+    scale = FullScale(horizontal_mps=1.0, vertical_mps=0.8, yaw_dps=90.0)
+    resolution = Setpoint(1.0 / RC_LIMIT, 1.0 / RC_LIMIT, 0.8 / RC_LIMIT, 90.0 / RC_LIMIT)
+
+    def __init__(self, drop_rate: float = 0.0, **config: object) -> None:
+        self._state_port = free_udp_port()
+        self.fake = FakeTello(state_port=self._state_port, scale=self.scale, drop_rate=drop_rate)
+        self.config = TelloConfig(**{**self.test_config(self.fake.port, self._state_port), **config})  # type: ignore[arg-type]
+        self.backend = TelloBackend(self.config)
+
+    def test_config(self, port: int, state_port: int) -> dict[str, object]:
+        return dict(
+            host=LOOPBACK, command_port=port, local_host=LOOPBACK, state_port=state_port,
+            command_timeout_s=0.15, motion_timeout_s=0.3, link_timeout_s=LINK_TIMEOUT_S, rc_rate_hz=self.rate_hz,
+            full_scale_horizontal_mps=self.scale.horizontal_mps, full_scale_vertical_mps=self.scale.vertical_mps,
+            full_scale_yaw_dps=self.scale.yaw_dps,
+        )  # fmt: skip
+
+    def __enter__(self) -> TelloHarness:
+        self.fake.__enter__()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.backend.close()
+        self.fake.__exit__()
+
+    def wire_setpoints(self) -> list[tuple[float, Setpoint]]:
+        out = []
+        with self.fake._lock:
+            received = list(self.fake.received)
+        for t, data in received:
+            if data.startswith(b"rc "):
+                a, b, c, d = (int(v) for v in data.split()[1:])
+                s = self.scale
+                out.append((t, Setpoint(b / RC_LIMIT * s.horizontal_mps, a / RC_LIMIT * s.horizontal_mps,
+                                        c / RC_LIMIT * s.vertical_mps, d / RC_LIMIT * s.yaw_dps)))  # fmt: skip
+        return out
+
+    def pose(self) -> Pose:
+        p = self.fake.snapshot()
+        return Pose(p.x_m, p.y_m, p.height_m, p.yaw_deg)
+
+    def set_silent(self, silent: bool) -> None:
+        self.fake.silent = silent
+
+    def refuse_takeoff(self) -> None:
+        self.fake.error_replies.add("takeoff")
+
+    def send_garbage(self) -> None:
+        for data in (b"\xff\xfe\x00binary", b"pitch:0;roll;;", b"bat:x;h:1;tof:2;", b"x" * 4000, "é;".encode()):
+            self.fake.send_raw_state(data)
+            self.fake.send_raw_reply(data)
+
+    def emergency_times(self) -> list[float]:
+        with self.fake._lock:
+            return [t for t, data in self.fake.received if data == b"emergency"]
+
+    def motors_on(self) -> bool:
+        return self.fake.flying and not self.fake.motors_stopped
+
+
+class MavlinkHarness(Harness):
+    rate_hz = 20.0
+    resolution = Setpoint(1e-6, 1e-6, 1e-6, 1e-4)
+
+    def __init__(self, autopilot: Autopilot, **config: object) -> None:
+        self.name = self.vehicle = autopilot.value
+        port = free_udp_port()
+        self.fake = FakeVehicle(autopilot, peers=[(LOOPBACK, port)])
+        self.config = MavlinkConfig(**{**self.test_config(port), **config})  # type: ignore[arg-type]
+        self.backend = MavlinkBackend(self.config)
+
+    def test_config(self, port: int) -> dict[str, object]:
+        return dict(
+            connect=f"udpin:{LOOPBACK}:{port}", connect_timeout_s=0.5, ack_timeout_s=0.2, retries=2,
+            link_timeout_s=LINK_TIMEOUT_S, setpoint_rate_hz=self.rate_hz, takeoff_height_m=TAKEOFF_HEIGHT_M,
+            takeoff_timeout_s=2.0, land_timeout_s=2.0, offboard_prime_s=0.15,
+        )  # fmt: skip
+
+    def __enter__(self) -> MavlinkHarness:
+        self.fake.__enter__()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.backend.close()
+        self.fake.__exit__()
+
+    def wire_setpoints(self) -> list[tuple[float, Setpoint]]:
+        out = []
+        for r in self.fake.messages("SET_POSITION_TARGET_LOCAL_NED"):
+            m = r.msg
+            out.append((r.t, Setpoint(m.vx, m.vy, -m.vz, math.degrees(m.yaw_rate))))  # type: ignore[attr-defined]
+        return out
+
+    def pose(self) -> Pose:
+        return Pose(*self.fake.position())
+
+    def set_silent(self, silent: bool) -> None:
+        self.fake.silent = silent
+
+    def refuse_takeoff(self) -> None:
+        self.fake.deny[mav.MAV_CMD_NAV_TAKEOFF] = mav.MAV_RESULT_DENIED
+
+    def send_garbage(self) -> None:
+        good = mav.MAVLink_heartbeat_message(mav.MAV_TYPE_QUADROTOR, self.fake.autopilot.mav_autopilot, 0, 0, 3, 3)
+        with self.fake._lock:
+            packet = bytearray(good.pack(self.fake._mav))
+        bad_crc = bytes(packet[:-2]) + bytes([packet[-2] ^ 0xFF, packet[-1]])
+        # A well-framed MAVLink 2 packet with a message id nobody defines (0xABCDEF).
+        unknown = bytes([0xFD, 4, 0, 0, 7, 1, 1]) + (0xABCDEF).to_bytes(3, "little") + b"\x01\x02\x03\x04\x00\x00"
+        for data in (bad_crc, unknown, b"\x00\xff" * 300, struct.pack("<d", math.nan)):
+            self.fake.send_raw(data)
+
+    def emergency_times(self) -> list[float]:
+        return [
+            r.t for r in self.fake.messages("COMMAND_LONG")
+            if r.msg.command == mav.MAV_CMD_COMPONENT_ARM_DISARM and r.msg.param1 == 0  # type: ignore[attr-defined]
+            and r.msg.param2 == FORCE_DISARM  # type: ignore[attr-defined]
+        ]  # fmt: skip
+
+    def motors_on(self) -> bool:
+        return self.fake.armed
+
+
+HARNESS_NAMES = ("tello", "px4", "ardupilot")
+
+
+def make_harness(name: str, **config: object) -> Harness:
+    if name == "tello":
+        return TelloHarness(**config)
+    return MavlinkHarness(Autopilot(name), **config)

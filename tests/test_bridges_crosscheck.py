@@ -1,0 +1,147 @@
+"""Our bridges against the reference clients, each pointed at the same kind of fake.
+
+djitellopy (the most used Tello client) and TelloBackend must put byte-identical datagrams on the
+wire for the same commands and rc values. MAVSDK (native binding, v4 API) must discover the fake
+PX4 as an autopilot, and its offboard set_velocity_body must produce the same
+SET_POSITION_TARGET_LOCAL_NED (frame, type mask, velocities, yaw rate) as MavlinkBackend.
+"""
+
+from __future__ import annotations
+
+import itertools
+import socket
+import time
+import types
+
+import djitellopy.tello as djitellopy
+import pytest
+from fakes.fake_tello import LOOPBACK, FakeTello, free_udp_port
+from fakes.fake_vehicle import FakeVehicle
+from fakes.harnesses import MavlinkHarness, TelloHarness
+from mavsdk import ComponentType, Configuration, Mavsdk
+from mavsdk.plugins.offboard import Offboard, VelocityBodyYawspeed
+
+from bridges.mavlink_protocol import Autopilot
+from pose2drone.types import Setpoint
+
+RC_CASES = [(0, 50, 0, 0), (-25, 0, 40, -100), (10, -10, -60, 30), (100, 100, -100, 1)]
+
+
+class LoopbackSocket(socket.socket):
+    """djitellopy binds to every interface; in the tests it may bind loopback only."""
+
+    def bind(self, address: tuple[str, int]) -> None:  # type: ignore[override]
+        super().bind((address[0] or LOOPBACK, address[1]))
+
+
+def distinct_in_order(datagrams: list[bytes]) -> list[bytes]:
+    return [key for key, _ in itertools.groupby(datagrams)]
+
+
+def split(datagrams: list[bytes]) -> tuple[list[bytes], list[bytes]]:
+    commands = [d for d in datagrams if not d.startswith(b"rc ")]
+    sticks = [d for d in datagrams if d.startswith(b"rc ") and d != b"rc 0 0 0 0"]
+    return distinct_in_order(commands), distinct_in_order(sticks)
+
+
+def fly_djitellopy(monkeypatch: pytest.MonkeyPatch) -> list[bytes]:
+    state_port = free_udp_port()
+    monkeypatch.setattr(djitellopy, "socket", types.SimpleNamespace(
+        socket=LoopbackSocket, AF_INET=socket.AF_INET, SOCK_DGRAM=socket.SOCK_DGRAM))  # fmt: skip
+    monkeypatch.setattr(djitellopy, "threads_initialized", False)
+    monkeypatch.setattr(djitellopy.Tello, "CONTROL_UDP_PORT", free_udp_port())
+    monkeypatch.setattr(djitellopy.Tello, "STATE_UDP_PORT", state_port)
+    monkeypatch.setattr(djitellopy.Tello, "RESPONSE_TIMEOUT", 1)
+    with FakeTello(state_port=state_port, scale=TelloHarness.scale) as fake:
+        tello = djitellopy.Tello(host=LOOPBACK)
+        tello.address = (LOOPBACK, fake.port)  # its own port is the default; the fake's is not
+        tello.connect()
+        tello.streamon()
+        tello.takeoff()
+        for values in RC_CASES:
+            tello.send_rc_control(*values)
+            time.sleep(0.05)
+        tello.land()
+        tello.emergency()
+        time.sleep(0.1)
+        tello.stream_on = tello.is_flying = False  # its __del__ would otherwise talk to a closed fake
+        return fake.commands()
+
+
+def fly_our_bridge() -> list[bytes]:
+    scale = TelloHarness.scale
+    with TelloHarness() as rig:
+        rig.backend.connect()
+        rig.backend.takeoff()
+        for a, b, c, d in RC_CASES:
+            rig.backend.send(Setpoint(forward=b / 100 * scale.horizontal_mps, right=a / 100 * scale.horizontal_mps,
+                                      up=c / 100 * scale.vertical_mps, yaw_rate_dps=d / 100 * scale.yaw_dps))  # fmt: skip
+            time.sleep(0.08)
+        rig.backend.land()
+        rig.backend.emergency()
+        time.sleep(0.1)
+        return rig.fake.commands()
+
+
+def test_djitellopy_and_our_tello_bridge_send_identical_datagrams(monkeypatch: pytest.MonkeyPatch) -> None:
+    reference_commands, reference_sticks = split(fly_djitellopy(monkeypatch))
+    our_commands, our_sticks = split(fly_our_bridge())
+    assert reference_commands == [b"command", b"streamon", b"takeoff", b"land", b"emergency"]
+    assert our_commands == reference_commands
+    assert our_sticks == reference_sticks == [b"rc %d %d %d %d" % v for v in RC_CASES]
+
+
+VELOCITY_CASES = [(1.0, -0.5, -0.3, 45.0), (-0.25, 0.75, 0.5, -120.0), (0.0, 0.0, 0.0, 0.0)]
+
+
+def settled_setpoint(fake: FakeVehicle, t0: float) -> object:
+    """The last setpoint received since t0: both clients stream, so the first may be the previous one."""
+    return [r.msg for r in fake.messages("SET_POSITION_TARGET_LOCAL_NED") if r.t >= t0][-1]
+
+
+def mavsdk_setpoints(fake: FakeVehicle, port: int) -> tuple[bool, list[object]]:
+    system = offboard = None
+    mavsdk = Mavsdk(Configuration.create_with_component_type(ComponentType.COMPANION_COMPUTER))
+    try:
+        mavsdk.add_any_connection(f"udpin://{LOOPBACK}:{port}")
+        system = mavsdk.first_autopilot(3.0)
+        assert system is not None, "MAVSDK did not discover the fake PX4"
+        is_autopilot = system.has_autopilot()
+        offboard = Offboard(system)
+        found = []
+        for forward, right, down, yaw_dps in VELOCITY_CASES:
+            t0 = time.monotonic()
+            offboard.set_velocity_body(VelocityBodyYawspeed(forward, right, down, yaw_dps))
+            time.sleep(0.1)
+            found.append(settled_setpoint(fake, t0))
+        return is_autopilot, found
+    finally:
+        for handle in (offboard, system, mavsdk):
+            if handle is not None:
+                handle.destroy()
+
+
+def bridge_setpoints() -> list[object]:
+    with MavlinkHarness(Autopilot.PX4) as rig:
+        rig.backend.connect()
+        rig.backend.takeoff()
+        found = []
+        for forward, right, down, yaw_dps in VELOCITY_CASES:
+            t0 = time.monotonic()
+            rig.backend.send(Setpoint(forward=forward, right=right, up=-down, yaw_rate_dps=yaw_dps))
+            time.sleep(0.1)
+            found.append(settled_setpoint(rig.fake, t0))
+        return found
+
+
+FIELDS = ("coordinate_frame", "type_mask", "vx", "vy", "vz", "yaw_rate", "target_system", "target_component")
+
+
+def test_mavsdk_discovers_the_fake_px4_and_sends_the_same_body_velocity_as_our_bridge() -> None:
+    port = free_udp_port()
+    with FakeVehicle(Autopilot.PX4, peers=[(LOOPBACK, port)]) as fake:
+        is_autopilot, reference = mavsdk_setpoints(fake, port)
+    ours = bridge_setpoints()
+    assert is_autopilot
+    for theirs, mine in zip(reference, ours, strict=True):
+        assert {f: getattr(mine, f) for f in FIELDS} == {f: getattr(theirs, f) for f in FIELDS}

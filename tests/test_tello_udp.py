@@ -1,0 +1,233 @@
+"""Tello SDK 2.0 bridge: the texts it builds and reads, and its behaviour against the fake Tello."""
+
+from __future__ import annotations
+
+import math
+import socket
+import threading
+import time
+
+import pytest
+from fakes.fake_tello import LOOPBACK
+from fakes.harnesses import TelloHarness
+
+from bridges.base import CommandDenied, CommandInterrupted, CommandTimeout
+from bridges.tello_protocol import FullScale, Reply, classify_reply, decode_reply, parse_state, rc_command, rc_values
+from bridges.tello_udp import TelloBackend
+from pose2drone.config import TelloConfig
+from pose2drone.types import Setpoint
+
+STATE = (
+    b"mid:-1;x:0;y:0;z:0;mpry:0,0,0;pitch:1;roll:-2;yaw:-37;vgx:0;vgy:0;vgz:0;templ:63;temph:66;"
+    b"tof:95;h:80;bat:64;baro:186.48;time:12;agx:-5.00;agy:1.00;agz:-998.00;\r\n"
+)
+
+
+# -- texts --------------------------------------------------------------------------------------
+
+
+def test_rc_values_scale_round_half_away_and_clamp() -> None:
+    scale = FullScale(horizontal_mps=2.0, vertical_mps=1.0, yaw_dps=100.0)
+    assert rc_values(Setpoint(forward=1.0, right=-0.5, up=0.25, yaw_rate_dps=-30.0), scale) == (-25, 50, 25, -30)
+    assert rc_values(Setpoint(forward=0.01, right=-0.01), scale) == (-1, 1, 0, 0)  # 0.5 rounds away from 0
+    assert rc_values(Setpoint(forward=9.0, up=-7.0, yaw_rate_dps=500.0), scale) == (0, 100, -100, 100)
+
+
+def test_rc_command_text_is_what_the_sdk_expects() -> None:
+    assert rc_command((-25, 50, 0, 100)) == b"rc -25 50 0 100"
+
+
+@pytest.mark.parametrize("bad", [0.0, -1.0, math.nan, math.inf])
+def test_full_scale_must_be_a_positive_number(bad: float) -> None:
+    with pytest.raises(ValueError, match="full-scale"):
+        FullScale(horizontal_mps=bad)
+
+
+def test_state_string_parses_to_numbers_and_keeps_text_fields() -> None:
+    state = parse_state(STATE)
+    assert state is not None
+    assert state["bat"] == 64 and state["h"] == 80 and state["yaw"] == -37
+    assert state["baro"] == pytest.approx(186.48) and state["agz"] == pytest.approx(-998.0)
+    assert state["mpry"] == "0,0,0"
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        b"",
+        b"\xff\xfe\x00\x01",
+        b"pitch:0;roll;yaw:1;bat:1;h:0;tof:1;",  # field without a value
+        b"pitch:0;:3;bat:1;h:0;tof:1;",  # empty key
+        b"pitch:0;yaw:1;",  # no battery / height
+        b"bat:high;h:0;tof:1;",  # battery not a number
+        b"bat:nan;h:0;tof:1;",
+        STATE[:-2] + b"x" * 2000,  # oversized
+        "bat:50;h:0;tof:1;é:1;".encode(),
+    ],
+)
+def test_malformed_state_is_rejected_whole(bad: bytes) -> None:
+    assert parse_state(bad) is None
+
+
+@pytest.mark.parametrize(
+    ("text", "kind"),
+    [("ok", Reply.OK), ("OK", Reply.OK), ("error", Reply.ERROR), ("error Motor stop", Reply.ERROR),
+     ("unknown command: flipx", Reply.UNKNOWN_COMMAND), ("87", Reply.OTHER), ("okay", Reply.OTHER)],
+)  # fmt: skip
+def test_replies_are_classified(text: str, kind: Reply) -> None:
+    assert classify_reply(text) is kind
+
+
+@pytest.mark.parametrize("bad", [b"\x00\x01ok", b"\xff", b"x" * 2000, b"   "])
+def test_garbage_replies_do_not_decode(bad: bytes) -> None:
+    assert decode_reply(bad) is None
+
+
+# -- against the fake -----------------------------------------------------------------------------
+
+
+@pytest.fixture
+def tello():  # type: ignore[no-untyped-def]
+    with TelloHarness() as harness:
+        yield harness
+
+
+def test_handshake_is_command_then_streamon_and_state_fills_telemetry(tello: TelloHarness) -> None:
+    tello.backend.connect()
+    assert tello.fake.commands()[:2] == [b"command", b"streamon"]
+    telemetry = tello.backend.telemetry()
+    assert telemetry.battery_pct == tello.fake.battery_pct
+    assert {"pitch", "roll", "yaw", "tof", "h", "bat", "baro", "agx"} <= set(telemetry.extra)
+
+
+def test_error_and_unknown_replies_raise_denied_with_the_text(tello: TelloHarness) -> None:
+    tello.backend.connect()
+    tello.fake.error_replies.add("takeoff")
+    with pytest.raises(CommandDenied, match="error") as denied:
+        tello.backend.takeoff()
+    assert denied.value.result == "error"
+    assert tello.fake.commands().count(b"takeoff") == 1  # a refusal is not retried
+
+
+def test_unanswered_command_times_out_after_its_retries(tello: TelloHarness) -> None:
+    tello.backend.connect()
+    tello.backend.takeoff()
+    tello.fake.unanswered.add("land")
+    t0 = time.monotonic()
+    with pytest.raises(CommandTimeout, match="land"):
+        tello.backend.land()
+    assert time.monotonic() - t0 < (1 + tello.config.retries) * tello.config.motion_timeout_s + 0.5
+    assert tello.fake.commands().count(b"land") == 1 + tello.config.retries
+
+
+def test_odd_reply_is_counted_and_never_taken_for_ok(tello: TelloHarness) -> None:
+    tello.backend.connect()
+    tello.fake.unanswered.add("takeoff")
+
+    def answer_oddly() -> None:
+        time.sleep(0.05)
+        tello.fake.send_raw_reply(b"87")
+
+    threading.Thread(target=answer_oddly).start()
+    with pytest.raises(CommandTimeout, match="'87'"):
+        tello.backend.takeoff()
+    assert tello.backend.drops()["unexpected_reply"] == 1
+
+
+def test_lost_takeoff_reply_is_settled_by_the_state_not_a_second_takeoff() -> None:
+    with TelloHarness() as tello:
+        tello.backend.connect()
+        tello.fake.unacknowledged.add("takeoff")  # it flies but the "ok" never comes
+        tello.backend.takeoff()
+        assert tello.fake.commands().count(b"takeoff") == 1
+        assert tello.backend.telemetry().in_air
+
+
+def test_thirty_percent_loss_commands_complete_and_rc_keeps_flowing() -> None:
+    # 30% each way: one try succeeds with p = 0.49, so give it the retries a bad link needs;
+    # the default 1 s link timeout (10 states) rides out the lost state packets.
+    with TelloHarness(drop_rate=0.3, retries=12, command_timeout_s=0.08, motion_timeout_s=0.1,
+                      link_timeout_s=TelloConfig().link_timeout_s) as tello:  # fmt: skip
+        tello.backend.connect()
+        tello.backend.takeoff()
+        t0 = time.monotonic()
+        tello.backend.send(Setpoint(forward=0.5))
+        time.sleep(1.0)
+        rc_received = [t for t in tello.fake.rc_times() if t >= t0]
+        assert len(rc_received) >= 0.5 * tello.rate_hz  # 70% of 20 Hz arrives
+        assert tello.fake.rc() == (0, 50, 0, 0)
+        tello.backend.land()
+        assert not tello.fake.flying
+
+
+def test_keepalive_stops_the_tello_landing_itself() -> None:
+    for keepalive_s, stays_up in ((0.1, True), (5.0, False)):
+        with TelloHarness(keepalive_s=keepalive_s) as tello:
+            tello.fake.auto_land_s = 0.4
+            tello.backend.connect()
+            tello.backend.takeoff()
+            time.sleep(0.8)
+            assert tello.fake.flying is stays_up
+            if stays_up:
+                assert tello.fake.commands().count(b"command") >= 4
+
+
+def test_link_lost_one_second_after_the_state_stops() -> None:
+    with TelloHarness(link_timeout_s=1.0) as tello:
+        tello.backend.connect()
+        tello.fake.silent = True
+        t0 = time.monotonic()
+        assert tello.wait_for(lambda: not tello.backend.telemetry().link_alive, 2.0)
+        assert 0.85 <= time.monotonic() - t0 <= 1.3
+
+
+def test_emergency_overtakes_a_command_waiting_for_its_reply(tello: TelloHarness) -> None:
+    tello.backend.connect()
+    tello.fake.unanswered.add("takeoff")
+    outcome: list[BaseException] = []
+
+    def take_off() -> None:
+        try:
+            tello.backend.takeoff()
+        except BaseException as exc:  # noqa: BLE001 - the test inspects it
+            outcome.append(exc)
+
+    pending = threading.Thread(target=take_off)
+    pending.start()
+    time.sleep(0.05)
+    t0 = time.monotonic()
+    tello.backend.emergency()
+    assert tello.wait_for(lambda: b"emergency" in tello.fake.commands(), 0.5)
+    first = next(t for t, data in tello.fake.received if data == b"emergency")
+    assert first - t0 < 0.02
+    pending.join()
+    # The emergency's "ok" must not pass for the takeoff's.
+    assert len(outcome) == 1 and isinstance(outcome[0], CommandInterrupted)
+    assert tello.fake.commands().count(b"emergency") == tello.config.emergency_repeats
+    assert tello.fake.commands().count(b"takeoff") == 1
+
+
+def test_state_from_another_address_is_ignored(tello: TelloHarness) -> None:
+    tello.backend.connect()
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as stranger:
+        stranger.bind(("127.0.0.2", 0))
+        stranger.sendto(b"bat:1;h:500;tof:510;", (LOOPBACK, tello.backend.state_port))
+        time.sleep(0.1)
+    assert tello.backend.drops()["foreign_datagram"] == 1
+    assert tello.backend.telemetry().battery_pct == tello.fake.battery_pct
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [dict(command_port=0), dict(state_port=70000), dict(link_timeout_s=0.0), dict(rc_rate_hz=-1.0),
+     dict(retries=-1), dict(emergency_repeats=0), dict(full_scale_yaw_dps=0.0)],
+)  # fmt: skip
+def test_bad_config_is_refused_up_front(bad: dict) -> None:
+    with pytest.raises(ValueError):
+        TelloBackend(TelloConfig(**bad))
+
+
+def test_defaults_point_at_a_real_tello() -> None:
+    config = TelloConfig()
+    assert (config.host, config.command_port, config.state_port) == ("192.168.10.1", 8889, 8890)
+    assert config.rc_rate_hz >= 20 and config.keepalive_s < 15 and config.link_timeout_s == 1.0
