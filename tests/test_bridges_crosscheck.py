@@ -15,7 +15,8 @@ import types
 
 import djitellopy.tello as djitellopy
 import pytest
-from fakes.fake_tello import LOOPBACK, FakeTello, free_udp_port
+from fakes.fake_tello import FakeTello
+from fakes.loopback import LOOPBACK, free_udp_port
 from fakes.fake_vehicle import FakeVehicle
 from fakes.harnesses import MavlinkHarness, TelloHarness
 from mavsdk import ComponentType, Configuration, Mavsdk

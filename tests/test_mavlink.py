@@ -9,7 +9,7 @@ import threading
 import time
 
 import pytest
-from fakes.fake_tello import LOOPBACK, free_udp_port
+from fakes.loopback import LOOPBACK, free_udp_port
 from fakes.harnesses import MavlinkHarness
 from pymavlink.dialects.v20 import ardupilotmega as mav
 

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 
 import pytest
-from fakes.fake_tello import LOOPBACK, free_udp_port
+from fakes.loopback import LOOPBACK, free_udp_port
 from fakes.fake_vehicle import FakeVehicle
 
 from bridges.mavlink_protocol import Autopilot

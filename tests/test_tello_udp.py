@@ -8,7 +8,7 @@ import threading
 import time
 
 import pytest
-from fakes.fake_tello import LOOPBACK
+from fakes.loopback import LOOPBACK
 from fakes.harnesses import TelloHarness
 
 from bridges.base import CommandDenied, CommandInterrupted, CommandTimeout

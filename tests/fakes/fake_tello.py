@@ -11,21 +11,13 @@ from __future__ import annotations
 
 import math
 import random
-import socket
 import threading
 import time
 from dataclasses import dataclass
 
 from bridges.tello_protocol import RC_LIMIT, FullScale
+from fakes.loopback import LOOPBACK, LoopbackEndpoint
 
-LOOPBACK = "127.0.0.1"
-
-
-def free_udp_port() -> int:
-    """A loopback UDP port free right now (for the client's state port, fixed before it binds)."""
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
-        probe.bind((LOOPBACK, 0))
-        return probe.getsockname()[1]
 
 
 @dataclass
@@ -36,7 +28,7 @@ class FakeTelloPose:
     yaw_deg: float = 0.0  # clockwise from above
 
 
-class FakeTello:
+class FakeTello(LoopbackEndpoint):
     TAKEOFF_HEIGHT_M = 0.8
 
     def __init__(
@@ -49,6 +41,7 @@ class FakeTello:
         auto_land_s: float = 15.0,
         battery_pct: int = 87,
     ) -> None:
+        super().__init__("fake-tello", poll_s=0.02)
         self.state_port = state_port
         self.scale = scale
         self.drop_rate = drop_rate
@@ -67,25 +60,7 @@ class FakeTello:
         self._last_command_t = time.monotonic()
         self._random = random.Random(seed)
         self._lock = threading.Lock()
-        self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self._sock.bind((LOOPBACK, 0))
-        self._sock.settimeout(0.02)
         self._state_period_s = 1.0 / state_rate_hz
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._loop, name="fake-tello", daemon=True)
-
-    @property
-    def port(self) -> int:
-        return self._sock.getsockname()[1]
-
-    def __enter__(self) -> FakeTello:
-        self._thread.start()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self._stop.set()
-        self._thread.join(timeout=1.0)
-        self._sock.close()
 
     # -- what tests read ----------------------------------------------------------------------
 

@@ -14,7 +14,6 @@ recorded for the tests.
 from __future__ import annotations
 
 import math
-import socket
 import threading
 import time
 from dataclasses import dataclass
@@ -34,8 +33,8 @@ from bridges.mavlink_protocol import (
     mode_name,
     px4_custom_mode,
 )
+from fakes.loopback import LOOPBACK, LoopbackEndpoint
 
-LOOPBACK = "127.0.0.1"
 HOME_AMSL_M = 488.0
 CLIMB_MPS = 5.0
 DESCENT_MPS = 5.0
@@ -55,7 +54,7 @@ class Received:
     msg: object
 
 
-class FakeVehicle:
+class FakeVehicle(LoopbackEndpoint):
     def __init__(
         self,
         autopilot: Autopilot,
@@ -66,6 +65,7 @@ class FakeVehicle:
         guided_timeout_s: float = 1.0,
         px4_takeoff_alt_m: float = 1.5,
     ) -> None:
+        super().__init__("fake-vehicle", poll_s=0.005)
         self.autopilot = autopilot
         self.deny: dict[int, int] = {}
         self.deny_modes: set[str] = set()
@@ -89,26 +89,8 @@ class FakeVehicle:
         self._lock = threading.Lock()
         self._mav = mav.MAVLink(None, srcSystem=1, srcComponent=mav.MAV_COMP_ID_AUTOPILOT1)
         self._mav.robust_parsing = True
-        self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self._sock.bind((LOOPBACK, 0))
-        self._sock.settimeout(0.005)
         self._heartbeat_period_s = 1.0 / heartbeat_hz
         self._telemetry_period_s = 1.0 / telemetry_hz
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._loop, name="fake-vehicle", daemon=True)
-
-    @property
-    def port(self) -> int:
-        return self._sock.getsockname()[1]
-
-    def __enter__(self) -> FakeVehicle:
-        self._thread.start()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self._stop.set()
-        self._thread.join(timeout=1.0)
-        self._sock.close()
 
     # -- what tests read and do ---------------------------------------------------------------
 

@@ -21,7 +21,8 @@ from bridges.mavlink import MavlinkBackend
 from bridges.mavlink_protocol import FORCE_DISARM, Autopilot
 from bridges.tello_protocol import RC_LIMIT, FullScale
 from bridges.tello_udp import TelloBackend
-from fakes.fake_tello import LOOPBACK, FakeTello, free_udp_port
+from fakes.fake_tello import FakeTello
+from fakes.loopback import LOOPBACK, free_udp_port
 from fakes.fake_vehicle import FakeVehicle
 from pose2drone.config import MavlinkConfig, TelloConfig
 from pose2drone.types import Setpoint
