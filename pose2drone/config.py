@@ -131,9 +131,7 @@ class GestureProfile:
     perpendicular_deg: tuple[float, ...] = (60.0, 120.0)
     # Over / Under need the upper point this many shoulder widths above the lower one.
     level_margin: float = 0.1
-    # forearm_up / forearm_down also need the forearm within this of the image vertical (180 = off).
-    forearm_max_tilt_deg: float = 180.0
-    # A frontal gesture needs the torso (neck over hips) within this of upright (180 = off).
+    # A gesture needs the torso (neck over hips, when seen) within this of upright (180 = off).
     upright_max_tilt_deg: float = 180.0
     # Side gestures: the upper arm against the neck-to-hip direction.
     side_torso_deg: tuple[float, ...] = (60.0, 120.0)
@@ -169,10 +167,16 @@ class LooseGestureProfile(GestureProfile):
     to 45°, the two meeting at 130° without a gap (the paper: ±40° and ±30°, a gap 120-140°);
     a side gesture's arm may sag or lift 40° off square to the torso (the paper: 30°).
     Wider classes alone read hands-on-hips (β 126-138°, elbow ~100°) as Down and a lying or
-    bending body as anything; principled gates keep that out: the wrist of a forearm up or
-    down stands outside its shoulder, the torso within 30° of upright, and limbs seen end-on
-    (pointing at the camera) do not count. Ratios face on: upper arm / shoulder width ~0.7,
-    torso / shoulder width ~1.1; in a side view arm / nose-to-neck ~3.
+    bending body as anything; principled gates keep that out:
+    - the wrist of a forearm up or down stands outside its shoulder: hands on hips leave it at
+      most 0.29 shoulder widths out (photos and the synthetic set alike), a forearm held up or
+      down at least 0.39 (synthetic, 99.5%), so 0.35;
+    - the torso within 30° of upright, and at least one shoulder width long (standing: ~1.35
+      synthetic, 1.4-1.8 on the photos; lying towards the camera foreshortens it below);
+    - limbs seen end-on (pointing at the camera) do not count: an upper arm under 0.4 shoulder
+      widths (face on ~0.85), a side arm under 2 nose-to-neck lengths (in profile ~3);
+    - a gesture is held: within 0.3 s no elbow or wrist moved more than 0.15 body sizes (pose
+      noise of 0.5% of the height stays under 0.1; sweeping from one pose to another does not).
     """
 
     straight_deg: tuple[float, ...] = (130.0, 230.0)
@@ -182,7 +186,7 @@ class LooseGestureProfile(GestureProfile):
     min_upper_arm_ratio: float = 0.4
     min_torso_ratio: float = 1.0
     min_side_arm_ratio: float = 2.0
-    min_hand_out: float | None = 0.3
+    min_hand_out: float | None = 0.35
     max_hold_motion: float | None = 0.15
 
 
@@ -278,6 +282,32 @@ class PidGains:
             raise ConfigError("pid: output_limit must be positive and integral_limit not negative")
 
 
+# Each loop's gains are their own type, so a TOML file that sets only kp keeps the other defaults.
+@dataclass(frozen=True)
+class YawGains(PidGains):
+    kp: float = 160.0
+    ki: float = 40.0
+    output_limit: float = 60.0
+    integral_limit: float = 30.0
+
+
+@dataclass(frozen=True)
+class VerticalGains(PidGains):
+    kp: float = 1.5
+    ki: float = 0.2
+    output_limit: float = 0.5
+    integral_limit: float = 0.2
+
+
+@dataclass(frozen=True)
+class ForwardGains(PidGains):
+    kp: float = 1.0
+    ki: float = 1.5
+    kd: float = 0.3
+    output_limit: float = 0.8
+    integral_limit: float = 0.8
+
+
 @dataclass(frozen=True)
 class FollowConfig:
     """Face following (control/follow.py); gains tuned in the simulator (docs/control.md)."""
@@ -287,20 +317,12 @@ class FollowConfig:
     dead_band: float = 0.02
     distance_dead_band_cm: float = 5.0
     # yaw rate (deg/s) from the horizontal offset, positive = head right of centre = turn clockwise.
-    yaw: PidGains = field(default_factory=lambda: PidGains(kp=160.0, ki=40.0, kd=0.0, output_limit=60.0,
-                                                           integral_limit=30.0))
+    yaw: YawGains = field(default_factory=YawGains)
     # climb (m/s) from the vertical offset, positive = head above centre.
-    vertical: PidGains = field(default_factory=lambda: PidGains(kp=1.5, ki=0.2, kd=0.0, output_limit=0.5,
-                                                                integral_limit=0.2))
+    vertical: VerticalGains = field(default_factory=VerticalGains)
     # forward speed (m/s) from the distance error in metres, positive = too far; the derivative
     # is the distance filter's own rate estimate.
-    forward: PidGains = field(default_factory=lambda: PidGains(kp=1.0, ki=0.3, kd=0.0, output_limit=0.8,
-                                                               integral_limit=0.3))
-    # Feed-forward of the user's own speed away from us (our speed + the distance's rate), times
-    # this (0 = plain PID). Our speed is the commanded one through a first-order lag of
-    # vehicle_response_s, as no bridge reports body velocity.
-    velocity_feed_forward: float = 1.0
-    vehicle_response_s: float = 0.25
+    forward: ForwardGains = field(default_factory=ForwardGains)
     # Unseen user: turn towards where they were last seen (dead-reckoned through our own yaw) at
     # this rate, for up to search_s, once they are at least search_min_deg off the optical axis.
     search_rate_dps: float = 60.0
@@ -351,7 +373,7 @@ class SmootherConfig:
     """Kalman filters (control/smoother.py), constant-velocity models per axis."""
 
     # Setpoint stream: process noise (units/s² spectral density) and measurement noise (units²).
-    setpoint_process_noise: float = 40.0
+    setpoint_process_noise: float = 1.0
     setpoint_measurement_noise: float = 0.01
     # Follow measurements: head centre as a fraction of the frame, distance in cm.
     head_process_noise: float = 0.5

@@ -1,0 +1,41 @@
+"""`pose2drone eval gestures --synthetic | --openpose DIR | --images DIR [--json]`."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from pose2drone.commands.eval_group import eval_subparsers
+from pose2drone.config import load_config
+from pose2drone.gestures import eval_runs
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = eval_subparsers(subparsers).add_parser(
+        "gestures", help="gesture accuracy (the paper's Table II), false triggers, figures")
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument("--synthetic", action="store_true", help="the synthetic multi-view person (sim/)")
+    source.add_argument("--openpose", metavar="DIR", type=Path, help="OpenPose JSON files in DIR/<gesture>/")
+    source.add_argument("--images", metavar="DIR", type=Path, help="photos with DIR/labels.json, through pose estimation")
+    parser.add_argument("--json", action="store_true", help="print one JSON object of the figures")
+    parser.add_argument("--out", type=Path, default=Path("out/eval_gestures"), help="where the PNGs go")
+    parser.add_argument("--seed", type=int, default=0, help="synthetic: random seed")
+    parser.add_argument("--per-gesture", type=int, default=eval_runs.SyntheticSizes.per_gesture,
+                        help="synthetic: samples per gesture (the no-gesture and noise-curve sets scale with it)")
+    parser.add_argument("--minutes", type=float, default=eval_runs.SyntheticSizes.everyday_minutes,
+                        help="synthetic: minutes of everyday motion for false events")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    config = load_config(args.config)
+    if args.synthetic:
+        sizes = eval_runs.SyntheticSizes.scaled(args.per_gesture, args.minutes)
+        figures, text = eval_runs.synthetic(config, args.out, args.seed, sizes)
+    elif args.openpose is not None:
+        figures, text = eval_runs.openpose(config, args.openpose, args.out)
+    else:
+        figures, text = eval_runs.photos(config, args.images, args.out)
+    print(json.dumps(figures) if args.json else text)
+    return 0

@@ -1,0 +1,109 @@
+"""One arm's state from a 2D skeleton: the paper's upper-arm and elbow angle classes."""
+
+from __future__ import annotations
+
+import enum
+import math
+
+from pose2drone.config import GestureProfile
+from pose2drone.gestures.geometry import Point, angle_deg, norm, sub
+from pose2drone.types import Joint
+
+
+class ArmState(enum.Enum):
+    OUT = "out"
+    FOREARM_UP = "forearm_up"
+    FOREARM_DOWN = "forearm_down"
+    RAISED = "raised"
+    HANGING = "hanging"
+    NONE = "none"
+
+
+class ArmSide(enum.Enum):
+    """The person's own right or left arm."""
+
+    RIGHT = "right"
+    LEFT = "left"
+
+    @property
+    def joints(self) -> tuple[Joint, Joint, Joint]:
+        """Shoulder, elbow, wrist."""
+        if self is ArmSide.RIGHT:
+            return Joint.R_SHOULDER, Joint.R_ELBOW, Joint.R_WRIST
+        return Joint.L_SHOULDER, Joint.L_ELBOW, Joint.L_WRIST
+
+
+class AngleClass(enum.Enum):
+    STRAIGHT = "straight"
+    PERPENDICULAR = "perpendicular"
+    NONE = "none"
+
+
+class Level(enum.Enum):
+    """Where one point sits against another in the image: over, under, or level with it."""
+
+    OVER = "over"
+    UNDER = "under"
+    MIDDLE = "middle"
+
+
+def in_interval(angle_deg: float, interval: tuple[float, ...]) -> bool:
+    """Open interval test for an unsigned angle, read both ways round (a and 360 - a)."""
+    lo, hi = interval
+    return lo < angle_deg < hi or lo < 360.0 - angle_deg < hi
+
+
+def angle_class(angle_deg: float, profile: GestureProfile) -> AngleClass:
+    if in_interval(angle_deg, profile.straight_deg):
+        return AngleClass.STRAIGHT
+    if in_interval(angle_deg, profile.perpendicular_deg):
+        return AngleClass.PERPENDICULAR
+    return AngleClass.NONE
+
+
+def level(point: Point, reference: Point, margin_px: float) -> Level:
+    """OVER when `point` is more than the margin above `reference` (image y grows downward)."""
+    rise = float(reference[1] - point[1])
+    if rise > margin_px:
+        return Level.OVER
+    if rise < -margin_px:
+        return Level.UNDER
+    return Level.MIDDLE
+
+
+def outward(point: Point, shoulder: Point, neck: Point) -> float:
+    """How far `point` lies beyond the shoulder, away from the neck, in image x (NaN if unknown)."""
+    away = shoulder[0] - neck[0]
+    return (point[0] - shoulder[0]) * math.copysign(1.0, away) if away != 0.0 else math.nan
+
+
+def classify_arm(points: list[Point], side: ArmSide, profile: GestureProfile) -> ArmState:
+    """The arm state from the 18 points, NaN where a joint is unseen or too weak."""
+    s_idx, e_idx, w_idx = side.joints
+    shoulder, elbow, wrist, neck = points[s_idx], points[e_idx], points[w_idx], points[Joint.NECK]
+    beta = angle_deg(sub(elbow, shoulder), sub(neck, shoulder))
+    if math.isnan(beta):
+        return ArmState.NONE
+    # The neck is the shoulders' midpoint, so this is the shoulder width even when one is unseen.
+    shoulder_width = 2.0 * norm(sub(shoulder, neck))
+    if norm(sub(elbow, shoulder)) < profile.min_upper_arm_ratio * shoulder_width:
+        return ArmState.NONE  # pointing at (or away from) the camera
+    margin = profile.level_margin * shoulder_width
+    upper = angle_class(beta, profile)
+    if upper is AngleClass.PERPENDICULAR:
+        return {Level.OVER: ArmState.RAISED, Level.UNDER: ArmState.HANGING}.get(
+            level(elbow, shoulder, margin), ArmState.NONE
+        )
+    if upper is not AngleClass.STRAIGHT:
+        return ArmState.NONE
+    forearm = sub(wrist, elbow)
+    elbow_class = angle_class(angle_deg(forearm, sub(shoulder, elbow)), profile)
+    if elbow_class is AngleClass.STRAIGHT:
+        return ArmState.OUT
+    if elbow_class is not AngleClass.PERPENDICULAR:
+        return ArmState.NONE
+    if profile.min_hand_out is not None and outward(wrist, shoulder, neck) < profile.min_hand_out * shoulder_width:
+        return ArmState.NONE  # a hand on the hip, at the ear, behind the head
+    return {Level.OVER: ArmState.FOREARM_UP, Level.UNDER: ArmState.FOREARM_DOWN}.get(
+        level(wrist, elbow, margin), ArmState.NONE
+    )

@@ -1,0 +1,167 @@
+"""The three evaluations of `pose2drone eval gestures`: figures (a dict), the text report,
+and the PNGs they write."""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from pose2drone.config import Config
+from pose2drone.gestures.classifier import GestureClassifier
+from pose2drone.gestures.datasets import openpose_samples, read_photo_labels
+from pose2drone.gestures.evaluation import Scores, count_events, score
+from pose2drone.gestures.photo_eval import evaluate_photos
+from pose2drone.gestures.plots import confusion_png, noise_png
+from pose2drone.gestures.recognizer import GestureRecognizer
+from pose2drone.gestures.synthetic import SyntheticProtocol, everyday_samples, everyday_stream, gesture_samples
+from pose2drone.gestures.table import GestureTable
+from pose2drone.perception.view import ViewEstimator
+
+PAPER = "paper"
+
+
+@dataclass(frozen=True)
+class SyntheticSizes:
+    per_gesture: int = 300
+    per_everyday_pose: int = 100  # 15 poses
+    noise_levels: tuple[float, ...] = (0.0, 0.005, 0.01, 0.015, 0.02, 0.03)
+    per_gesture_per_noise: int = 60
+    everyday_minutes: float = 10.0
+    fps: float = 30.0
+
+    @classmethod
+    def scaled(cls, per_gesture: int, everyday_minutes: float) -> SyntheticSizes:
+        """The default proportions around another sample count."""
+        return cls(per_gesture=per_gesture, per_everyday_pose=max(1, per_gesture // 3),
+                   per_gesture_per_noise=max(1, per_gesture // 5), everyday_minutes=everyday_minutes)
+
+
+def _classifiers(config: Config, table: GestureTable) -> dict[str, GestureClassifier]:
+    """The configured profile, and the paper's beside it for comparison."""
+    g = config.gestures
+    profiles = {g.profile: g.active_profile, PAPER: g.paper}
+    return {name: GestureClassifier(p, table, g.joint_min_confidence) for name, p in profiles.items()}
+
+
+def _summary(scores: Scores) -> dict[str, object]:
+    return {
+        "mean_accuracy": scores.mean_accuracy,
+        "min_accuracy": scores.min_accuracy,
+        "per_gesture": scores.per_gesture,
+        "false_trigger_rate": scores.false_trigger_rate,
+    }
+
+
+def _table(title: str, scores: dict[str, Scores]) -> list[str]:
+    """The paper's Table II layout: one row per gesture, accuracy at N = 1, then the mean."""
+    names = list(scores)
+    lines = [title, f"{'gesture':<12}" + "".join(f"{n:>10}" for n in names)]
+    for gesture in next(iter(scores.values())).gestures:
+        lines.append(f"{gesture:<12}" + "".join(f"{100 * scores[n].accuracy(gesture):>9.1f}%" for n in names))
+    lines.append(f"{'Mean':<12}" + "".join(f"{100 * scores[n].mean_accuracy:>9.1f}%" for n in names))
+    if next(iter(scores.values())).no_gesture_samples:
+        lines.append(f"{'no gesture: false triggers':<26}" + "".join(f"{100 * scores[n].false_trigger_rate:>8.2f}%" for n in names)
+                     + f"  (of {next(iter(scores.values())).no_gesture_samples} frames, N = 1)")
+    return lines
+
+
+def synthetic(config: Config, out_dir: Path, seed: int, sizes: SyntheticSizes = SyntheticSizes(),
+              protocol: SyntheticProtocol = SyntheticProtocol()) -> tuple[dict, str]:
+    table = GestureTable.load(config.gestures.extra_tables)
+    classifiers = _classifiers(config, table)
+    views = ViewEstimator(config.view.gamma)
+    rng = np.random.default_rng(seed)
+    scores = score(itertools.chain(gesture_samples(table, sizes.per_gesture, rng, protocol),
+                                   everyday_samples(sizes.per_everyday_pose, rng, protocol)), classifiers, views)
+    curves: dict[str, list[float]] = {name: [] for name in classifiers}
+    for level in sizes.noise_levels:
+        noisy = dataclasses.replace(protocol, noise=dataclasses.replace(protocol.noise, joint_noise=level))
+        for name, s in score(gesture_samples(table, sizes.per_gesture_per_noise, rng, noisy), classifiers, views).items():
+            curves[name].append(s.mean_accuracy)
+    recognizer = GestureRecognizer(config.gestures, table)
+    events = count_events(everyday_stream(sizes.everyday_minutes * 60, sizes.fps, rng, protocol), recognizer, views)
+    active = scores[config.gestures.profile]
+    pngs = {
+        "confusion_png": str(confusion_png(active, out_dir / "confusion_synthetic.png",
+                                           f"synthetic, {config.gestures.profile} profile, N = 1")),
+        "noise_png": str(noise_png(list(sizes.noise_levels), curves, out_dir / "accuracy_vs_noise.png",
+                                   protocol.noise.joint_noise)),
+    }
+    figures = {
+        "source": "synthetic",
+        "profile": config.gestures.profile,
+        **_summary(active),
+        "false_events_10min": sum(events.values()) * 10.0 / sizes.everyday_minutes,
+        "false_events": events,
+        "everyday_minutes": sizes.everyday_minutes,
+        "joint_noise": protocol.noise.joint_noise,
+        "samples_per_gesture": sizes.per_gesture,
+        "no_gesture_samples": active.no_gesture_samples,
+        "noise_curve": {"joint_noise": list(sizes.noise_levels), **curves},
+        "paper_profile": _summary(scores[PAPER]),
+        **pngs,
+    }
+    lines = _table(f"Table II, synthetic: N = 1, joint noise {100 * protocol.noise.joint_noise:.1f}% of height, "
+                   f"{sizes.per_gesture} per gesture", scores)
+    lines.append(f"false events in {sizes.everyday_minutes:g} min of everyday motion "
+                 f"(N = {config.gestures.stable_frames}, {sizes.fps:g} FPS): {sum(events.values())} {events or ''}")
+    lines += [f"wrote {pngs['confusion_png']}", f"wrote {pngs['noise_png']}"]
+    return figures, "\n".join(lines)
+
+
+def openpose(config: Config, root: Path, out_dir: Path) -> tuple[dict, str]:
+    table = GestureTable.load(config.gestures.extra_tables)
+    classifiers = _classifiers(config, table)
+    samples = openpose_samples(root, table)
+    scores = score(samples, classifiers, ViewEstimator(config.view.gamma))
+    active = scores[config.gestures.profile]
+    png = str(confusion_png(active, out_dir / "confusion_openpose.png", f"OpenPose keypoints, {config.gestures.profile} profile"))
+    figures = {"source": "openpose", "profile": config.gestures.profile, **_summary(active),
+               "false_events_10min": None, "samples": len(samples), "paper_profile": _summary(scores[PAPER]),
+               "confusion_png": png}
+    lines = _table(f"OpenPose keypoints from {root}: {len(samples)} files, N = 1", scores) + [f"wrote {png}"]
+    return figures, "\n".join(lines)
+
+
+def photos(config: Config, root: Path, out_dir: Path) -> tuple[dict, str]:
+    from pose2drone.perception.pose import PoseEstimator  # the models load only for this mode
+
+    table = GestureTable.load(config.gestures.extra_tables)
+    classifier = _classifiers(config, table)[config.gestures.profile]
+    labels = read_photo_labels(root)
+    estimator = PoseEstimator(config.pose)
+    results = evaluate_photos(root, labels, estimator.estimate, classifier, ViewEstimator(config.view.gamma), estimator.reset)
+    by_gesture: dict[str, list[bool]] = {}
+    for r in results:
+        if r.gesture_ok is not None:
+            by_gesture.setdefault(r.label.expected_gesture, []).append(r.gesture_ok)
+    per_gesture = {g: float(np.mean(ok)) for g, ok in by_gesture.items() if g != "none"}
+    arm_checks = [ok for r in results for ok in r.arm_checks]
+    silent = by_gesture.get("none", [])
+    figures = {
+        "source": "images", "profile": config.gestures.profile,
+        "mean_accuracy": float(np.mean(list(per_gesture.values()))) if per_gesture else None,
+        "min_accuracy": min(per_gesture.values(), default=None),
+        "per_gesture": per_gesture,
+        "false_trigger_rate": 1.0 - float(np.mean(silent)) if silent else None,
+        "false_events_10min": None,
+        "arm_state_accuracy": float(np.mean(arm_checks)) if arm_checks else None,
+        "arm_states_labelled": len(arm_checks),
+        "photos": len(results),
+        "nobody_found": sum(not r.found for r in results),
+        "failures": [{"image": r.label.image, "expected": r.label.expected_gesture, "gesture": r.gesture,
+                      "arms": [a.value for a in r.arms],
+                      "labelled_arms": [a.value if a else None for a in (r.label.right_arm, r.label.left_arm)]}
+                     for r in results if r.gesture_ok is False or not all(r.arm_checks)],
+    }
+    lines = [f"photos in {root} through the perception stack, {config.gestures.profile} profile: {len(results)} photos, "
+             f"nobody found in {figures['nobody_found']}"]
+    lines += [f"  {g:<10} {sum(ok)}/{len(ok)} photos right" for g, ok in by_gesture.items()]
+    lines.append(f"  arm states {sum(arm_checks)}/{len(arm_checks)} labelled arms right")
+    lines += [f"  FAIL {f['image']}: expected {f['expected']} {f['labelled_arms']}, got {f['gesture']} {f['arms']}"
+              for f in figures["failures"]]
+    return figures, "\n".join(lines)

@@ -1,0 +1,36 @@
+"""Plane geometry on plain float pairs: recognising one skeleton must cost well under 0.2 ms,
+and numpy's per-call overhead on 2-vectors alone would spend that (NaN in, NaN out)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pose2drone.types import Skeleton
+
+Point = tuple[float, float]
+IMAGE_DOWN: Point = (0.0, 1.0)
+
+
+def trusted_points(skeleton: Skeleton, min_confidence: float) -> list[Point]:
+    """The 18 joints as (x, y), NaN where unseen or below the confidence threshold."""
+    xy = np.where((skeleton.confidence > min_confidence)[:, None], skeleton.xy, np.nan)
+    return [tuple(p) for p in xy.tolist()]  # type: ignore[misc]
+
+
+def sub(a: Point, b: Point) -> Point:
+    return a[0] - b[0], a[1] - b[1]
+
+
+def norm(v: Point) -> float:
+    return math.hypot(v[0], v[1])
+
+
+def angle_deg(u: Point, v: Point) -> float:
+    """Unsigned angle between two vectors (0..180), NaN for a zero or NaN vector."""
+    nu, nv = norm(u), norm(v)
+    if not (nu > 0 and nv > 0):
+        return math.nan
+    cos = (u[0] * v[0] + u[1] * v[1]) / (nu * nv)
+    return math.degrees(math.acos(max(-1.0, min(1.0, cos))))

@@ -1,0 +1,143 @@
+"""Every arm state, each interval boundary, missing joints and NaN, on hand-built skeletons."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from gesture_skeletons import ARM_SHAPES, skeleton
+
+from pose2drone.config import GestureConfig, GestureProfile
+from pose2drone.gestures.arm_state import ArmSide, ArmState, classify_arm, in_interval
+from pose2drone.gestures.geometry import trusted_points
+from pose2drone.types import Joint, Skeleton
+
+PAPER = GestureConfig().paper
+DEFAULT = GestureConfig().default
+EPS = 0.05  # degrees either side of a boundary
+
+
+def state(sk: Skeleton, side: ArmSide = ArmSide.RIGHT, profile: GestureProfile = PAPER) -> ArmState:
+    return classify_arm(trusted_points(sk, 0.1), side, profile)
+
+
+@pytest.mark.parametrize("profile", [PAPER, DEFAULT], ids=["paper", "default"])
+@pytest.mark.parametrize("name", list(ARM_SHAPES))
+def test_each_arm_state_on_both_arms(name, profile):
+    sk = skeleton(right=name, left=name)
+    assert state(sk, ArmSide.RIGHT, profile) is ArmState(name)
+    assert state(sk, ArmSide.LEFT, profile) is ArmState(name)
+
+
+def test_open_intervals_exclude_their_ends_and_read_reflex_angles():
+    assert not in_interval(140.0, (140.0, 220.0)) and in_interval(140.01, (140.0, 220.0))
+    assert in_interval(180.0, (140.0, 220.0))
+    assert not in_interval(60.0, (60.0, 120.0)) and not in_interval(120.0, (60.0, 120.0))
+    # A reflex reading of the same angle (360 - a) falls in too.
+    assert in_interval(270.0, (60.0, 120.0)) and in_interval(299.0, (60.0, 120.0))
+    assert not in_interval(300.0, (60.0, 120.0))
+
+
+@pytest.mark.parametrize(
+    "beta, expected",
+    [
+        (140.0 + EPS, ArmState.FOREARM_UP),  # just inside Straight
+        (140.0 - EPS, ArmState.NONE),  # just outside: the paper's gap between the classes
+        (120.0 + EPS, ArmState.NONE),
+    ],
+)
+def test_upper_arm_straight_boundary_paper(beta, expected):
+    sk = skeleton(right=dict(beta=beta, alpha=90.0, elbow_up=False, wrist_up=True))
+    assert state(sk) is expected
+
+
+@pytest.mark.parametrize(
+    "beta, expected",
+    [
+        (60.0 + EPS, ArmState.RAISED),
+        (60.0 - EPS, ArmState.NONE),
+        (120.0 - EPS, ArmState.RAISED),
+        (120.0 + EPS, ArmState.NONE),
+        (90.0, ArmState.RAISED),
+    ],
+)
+def test_upper_arm_perpendicular_boundaries_paper(beta, expected):
+    # β measured from the neck line: 60 and 120 are both 30° off vertical, either side.
+    sk = skeleton(right=dict(beta=beta, alpha=170.0, elbow_up=True, wrist_up=True))
+    assert state(sk) is expected
+
+
+@pytest.mark.parametrize(
+    "alpha, expected",
+    [
+        (60.0 + EPS, ArmState.FOREARM_UP),
+        (60.0 - EPS, ArmState.NONE),
+        (120.0 - EPS, ArmState.FOREARM_UP),
+        (120.0 + EPS, ArmState.NONE),
+        (140.0 + EPS, ArmState.OUT),
+        (140.0 - EPS, ArmState.NONE),
+        (180.0, ArmState.OUT),
+    ],
+)
+def test_elbow_boundaries_paper(alpha, expected):
+    sk = skeleton(right=dict(beta=180.0, alpha=alpha, elbow_up=True, wrist_up=True))
+    assert state(sk) is expected
+
+
+@pytest.mark.parametrize(
+    "beta, alpha, expected",
+    [
+        (130.0 + EPS, 90.0, ArmState.FOREARM_UP),  # an upper arm 50° low still counts as level
+        (130.0 - EPS, 170.0, ArmState.HANGING),  # ...and just below, Perpendicular takes over
+        (175.0, 45.0 + EPS, ArmState.FOREARM_UP),  # an elbow folded to 46°
+        (175.0, 45.0 - EPS, ArmState.NONE),
+        (175.0, 130.0 - EPS, ArmState.FOREARM_UP),
+        (175.0, 130.0 + EPS, ArmState.OUT),
+    ],
+)
+def test_default_profile_boundaries(beta, alpha, expected):
+    sk = skeleton(right=dict(beta=beta, alpha=alpha, elbow_up=False, wrist_up=True))
+    # The intervals alone: a forearm folded to 45° also brings the hand back over the shoulder.
+    assert state(sk, profile=dataclasses.replace(DEFAULT, min_hand_out=None)) is expected
+
+
+def test_loose_real_poses_pass_the_default_but_not_the_paper():
+    # An upper arm 40° below level, the elbow folded to 55°: how people hold "forearm up".
+    sk = skeleton(right=dict(beta=140.0 - 2.0, alpha=55.0, elbow_up=False, wrist_up=True))
+    assert state(sk, profile=PAPER) is ArmState.NONE
+    assert state(sk, profile=DEFAULT) is ArmState.FOREARM_UP
+
+
+def test_default_needs_the_hand_outside_the_shoulder():
+    # Hands on hips: upper arm 50° low, forearm slanting back in to the waist.
+    sk = skeleton(right=dict(beta=140.0, alpha=80.0, elbow_up=False, wrist_up=False))
+    assert state(sk, profile=PAPER) is ArmState.FOREARM_DOWN  # the paper's rules take it for Down
+    assert state(sk, profile=DEFAULT) is ArmState.NONE
+
+
+def test_default_ignores_an_upper_arm_seen_end_on():
+    sk = skeleton(right="forearm_up")
+    xy = sk.xy.copy()
+    xy[Joint.R_ELBOW] = xy[Joint.R_SHOULDER] + (-8.0, -1.0)  # pointing at the camera: 8 px long
+    xy[Joint.R_WRIST] = xy[Joint.R_ELBOW] + (0.0, -60.0)
+    short = Skeleton(xy=xy, confidence=sk.confidence)
+    assert state(short, profile=DEFAULT) is ArmState.NONE
+
+
+@pytest.mark.parametrize("joint", [Joint.NECK, Joint.R_SHOULDER, Joint.R_ELBOW, Joint.R_WRIST])
+def test_a_missing_joint_gives_none(joint):
+    assert state(skeleton(right="forearm_up", unseen=(joint,))) is ArmState.NONE
+
+
+def test_raised_and_hanging_need_no_wrist():
+    assert state(skeleton(right="raised", unseen=(Joint.R_WRIST,))) is ArmState.RAISED
+
+
+def test_low_confidence_counts_as_unseen():
+    assert state(skeleton(right="out", left="out", confidence=0.05)) is ArmState.NONE
+
+
+def test_nan_and_empty_input_give_none():
+    nan = Skeleton(xy=np.full((18, 2), np.nan), confidence=np.ones(18))
+    zeros = Skeleton(xy=np.zeros((18, 2)), confidence=np.ones(18))  # every joint on one pixel
+    for sk in (nan, zeros):
+        assert state(sk) is ArmState.NONE and state(sk, profile=DEFAULT) is ArmState.NONE
