@@ -13,6 +13,11 @@ from pose2drone.config import ConfigError
 COMMAND_MODULES = (
     "pose2drone.commands.models",
     "pose2drone.commands.perceive",
+    "pose2drone.commands.register",
+    "pose2drone.commands.distance",
+    "pose2drone.commands.sitl_check",
+    "pose2drone.commands.demo",
+    "pose2drone.commands.eval_gestures",
 )
 
 

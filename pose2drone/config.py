@@ -225,7 +225,7 @@ class IdentityConfig:
     # Which registered user to follow; "" = whoever registered is matched first.
     user: str = ""
     # A matched track's face is checked again after this many frames (the embedding is costly:
-    # 0.2-0.6 s on a CPU without BLAS); a face that did not match is retried after retry_frames.
+    # 0.15-0.6 s on a CPU without BLAS); a face that did not match is retried after retry_frames.
     recheck_frames: int = 300
     retry_frames: int = 30
     max_embeddings_per_frame: int = 1
@@ -444,24 +444,29 @@ class Config:
     distance: DistanceConfig = field(default_factory=DistanceConfig)
 
 
-def _build(cls: type, data: dict[str, Any], where: str) -> Any:
+def overlay(base: Any, data: dict[str, Any], where: str = "") -> Any:
+    """`base` with the keys of `data` replaced; nested tables start from base's own values, so
+    naming one gain of a loop keeps that loop's other defaults."""
     if not isinstance(data, dict):
         raise ConfigError(f"{where or 'config'}: expected a table, got {type(data).__name__}")
+    cls = type(base)
     hints = typing.get_type_hints(cls)
-    known = {f.name: f for f in dataclasses.fields(cls)}
-    unknown = sorted(set(data) - set(known))
+    known = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - known)
     if unknown:
         raise ConfigError(f"{where or 'config'}: unknown key(s) {', '.join(unknown)}")
     values: dict[str, Any] = {}
     for name, value in data.items():
         key = f"{where}.{name}" if where else name
-        values[name] = _coerce(hints[name], value, key)
-    return cls(**values)
+        values[name] = _coerce(hints[name], value, key, getattr(base, name))
+    return dataclasses.replace(base, **values)
 
 
-def _coerce(hint: Any, value: Any, key: str) -> Any:
+def _coerce(hint: Any, value: Any, key: str, current: Any = None) -> Any:
+    if dataclasses.is_dataclass(current):
+        return overlay(current, value, key)
     if dataclasses.is_dataclass(hint):
-        return _build(hint, value, key)
+        return overlay(hint(), value, key)
     origin = typing.get_origin(hint)
     if origin in (typing.Union, types.UnionType):
         for option in typing.get_args(hint):
@@ -491,7 +496,7 @@ def load_config(path: str | Path | None = None) -> Config:
         raise ConfigError(f"config file not found: {path}") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{path}: not valid TOML ({exc})") from None
-    return _build(Config, data, "")
+    return overlay(Config(), data, "")
 
 
 def config_as_dict(config: Any) -> dict[str, Any]:

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import pytest
 
-from pose2drone.config import ConfigError, load_config
+from pose2drone.config import ConfigError, load_config, overlay
 
 
 def test_defaults_are_the_papers():
@@ -38,3 +40,21 @@ def test_bad_files_name_the_problem(tmp_path, text, message):
 def test_missing_file_is_a_clear_error(tmp_path):
     with pytest.raises(ConfigError, match="not found"):
         load_config(tmp_path / "absent.toml")
+
+
+@dataclass(frozen=True)
+class Gains:
+    kp: float = 1.0
+    ki: float = 0.0
+
+
+@dataclass(frozen=True)
+class Loop:
+    yaw: Gains = field(default_factory=lambda: Gains(kp=2.0, ki=0.5))
+
+
+def test_a_nested_table_keeps_its_parents_defaults_for_unnamed_keys():
+    loaded = overlay(Loop(), {"yaw": {"kp": 3}})
+    assert loaded.yaw == Gains(kp=3.0, ki=0.5)
+    with pytest.raises(ConfigError, match="yaw: unknown key"):
+        overlay(Loop(), {"yaw": {"kd": 1.0}})

@@ -1,0 +1,187 @@
+"""`pose2drone distance collect|train|eval`: record, learn and measure the user's distance."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from pose2drone.config import Config, load_config
+from pose2drone.perception.distance.dataset import (Dataset, DatasetError, SyntheticSpec, load_csv, save_csv,
+                                                    synthetic_test_set, synthetic_training_set)
+from pose2drone.perception.distance.evaluation import draw_area_distribution, format_table, table
+from pose2drone.perception.distance.features import FEATURE_NAMES, PAPER_FEATURES, distance_features
+from pose2drone.perception.distance.methods import GeometricBaseline
+from pose2drone.perception.distance.model import METHODS, ModelFileError, load_model, shipped_model_path
+from pose2drone.perception.distance.training import TrainSpec, train
+from pose2drone.perception.identity.face import FaceEmbedder, FaceModelError
+from pose2drone.perception.identity.templates import TemplateError, load_templates
+from pose2drone.perception.identity.tracker import UserTracker
+from pose2drone.perception.models import ModelError
+from pose2drone.perception.pose import PoseEstimator
+from pose2drone.perception.view import ViewEstimator
+from pose2drone.video.factory import SOURCE_HELP, make_source
+from pose2drone.video.source import SourceError
+
+# The shipped models' training sets (the documented, reproducible command is the default of `train --synthetic`).
+DEFAULT_ROWS = {"regression": 60000, "paper": 10000}
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("distance", help="collect, train and evaluate the distance estimator")
+    actions = parser.add_subparsers(dest="distance_action", required=True)
+
+    collect = actions.add_parser("collect", help="record feature rows of the user standing at a known distance")
+    collect.add_argument("--cm", type=float, required=True, help="the user's true distance from the camera")
+    collect.add_argument("--source", required=True, help=SOURCE_HELP)
+    collect.add_argument("--out", required=True, help="CSV file the rows are appended to")
+    collect.add_argument("--height-cm", type=float, help="the user's height, if known")
+    collect.add_argument("--frames", type=int, default=0, help="stop after this many rows (0: until the source ends)")
+    collect.add_argument("--save-frames", metavar="DIR", help="also write each used frame as a JPEG into DIR")
+    collect.set_defaults(run=run_collect)
+
+    fit = actions.add_parser("train", help="train a distance model (progress on stderr)")
+    _add_data_arguments(fit)
+    fit.add_argument("--method", choices=METHODS, default="regression")
+    fit.add_argument("--rows", type=int, default=0, help="synthetic rows (default: as the shipped model)")
+    fit.add_argument("--epochs", type=int, default=15)
+    fit.add_argument("--seed", type=int, default=0)
+    fit.add_argument("--out", required=True, help="the model file to write (.npz)")
+    fit.set_defaults(run=run_train)
+
+    evaluate = actions.add_parser("eval", help="the paper's Table I for the models and the geometric baseline")
+    _add_data_arguments(evaluate)
+    evaluate.add_argument("--per-class", type=int, default=600, help="synthetic frames per distance (default 600)")
+    evaluate.add_argument("--model", help="the regression model (default: the shipped one)")
+    evaluate.add_argument("--paper-model", help="the paper's classifier (default: the shipped one)")
+    evaluate.add_argument("--plot", metavar="PNG", help="write the W×H distribution per class and view (Fig. 6)")
+    evaluate.add_argument("--json", action="store_true", help="print one JSON object")
+    evaluate.set_defaults(run=run_eval)
+
+
+def _add_data_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("data", nargs="*", help="CSV files from `distance collect`")
+    parser.add_argument("--synthetic", action="store_true", help="the synthetic person seen through the Tello camera")
+
+
+def _synthetic_spec(config: Config) -> SyntheticSpec:
+    return SyntheticSpec(head_box_margin=config.identity.head_box_margin, gamma=config.view.gamma)
+
+
+def _read_data(paths: list[str]) -> Dataset:
+    return Dataset.concatenate([load_csv(Path(p)) for p in paths])
+
+
+def _fail(message: object) -> int:
+    print(f"pose2drone: {message}", file=sys.stderr)
+    return 1
+
+
+def run_collect(args: argparse.Namespace) -> int:
+    config = load_config(args.config)
+    try:
+        templates = load_templates()
+        embedder = FaceEmbedder() if templates.names else None
+        estimator = PoseEstimator(config.pose)
+        source = make_source(args.source, config)
+    except (TemplateError, FaceModelError, ModelError, SourceError) as exc:
+        return _fail(exc)
+    tracker = UserTracker(config.identity, templates, embedder)
+    views = ViewEstimator(config.view.gamma)
+    frames_dir = Path(args.save_frames) if args.save_frames else None
+    if frames_dir:
+        frames_dir.mkdir(parents=True, exist_ok=True)
+    rows, skipped = [], 0
+    with source:
+        for frame in source:
+            if source.independent_frames:
+                estimator.reset()
+            user = tracker.update(frame, estimator.estimate(frame))
+            features = None if user is None else distance_features(user.skeleton, user.head_box,
+                                                                   views.estimate(user.skeleton), frame.width)
+            if features is None:
+                skipped += 1
+                continue
+            rows.append(features)
+            if frames_dir:
+                cv2.imwrite(str(frames_dir / f"{args.cm:g}cm_{frame.index:06d}.jpg"), frame.image)
+            if args.frames and len(rows) >= args.frames:
+                break
+    if not rows:
+        return _fail(f"no frame showed the user's head; nothing written ({skipped} frames skipped)")
+    height = args.height_cm if args.height_cm else np.nan
+    data = Dataset(np.array(rows), np.full(len(rows), args.cm), np.full(len(rows), height), ("collected",) * len(rows))
+    save_csv(data, Path(args.out), append=True)
+    print(f"{len(rows)} rows at {args.cm:g} cm appended to {args.out} ({skipped} frames without the user)")
+    return 0
+
+
+def _progress(epoch: int, epochs: int, loss: float) -> None:
+    done = round(30 * epoch / epochs)
+    print(f"\r  [{'#' * done}{'.' * (30 - done)}] epoch {epoch}/{epochs} loss {loss:.4f}", end="", file=sys.stderr)
+    if epoch == epochs:
+        print(file=sys.stderr)
+
+
+def run_train(args: argparse.Namespace) -> int:
+    config = load_config(args.config)
+    if bool(args.synthetic) == bool(args.data):
+        return _fail("give either --synthetic or dataset CSV files")
+    try:
+        if args.synthetic:
+            rows = args.rows or DEFAULT_ROWS[args.method]
+            print(f"making {rows} synthetic rows (seed {args.seed}) ...", file=sys.stderr)
+            data = synthetic_training_set(args.method, rows, args.seed, _synthetic_spec(config))
+            source = {"synthetic": True, "requested_rows": rows, "head_box_margin": config.identity.head_box_margin,
+                      "gamma": config.view.gamma}
+        else:
+            data = _read_data(args.data)
+            source = {"synthetic": False, "files": args.data}
+    except (DatasetError, ValueError) as exc:
+        return _fail(exc)
+    data_words = f"--synthetic --rows {source['requested_rows']}" if args.synthetic else " ".join(args.data)
+    card = {"trained_on": source, "features": list(PAPER_FEATURES if args.method == "paper" else FEATURE_NAMES),
+            "command": f"pose2drone distance train {data_words} --method {args.method} --epochs {args.epochs} --seed {args.seed}"}
+    try:
+        model = train(data, TrainSpec(method=args.method, epochs=args.epochs, seed=args.seed), card, _progress)
+    except ValueError as exc:
+        return _fail(exc)
+    model.save(Path(args.out))
+    print(f"{args.method} model trained on {model.card['rows']} rows, saved to {args.out}")
+    return 0
+
+
+def run_eval(args: argparse.Namespace) -> int:
+    config = load_config(args.config)
+    if bool(args.synthetic) == bool(args.data):
+        return _fail("give either --synthetic or dataset CSV files")
+    try:
+        data = synthetic_test_set(args.per_class, _synthetic_spec(config)) if args.synthetic else _read_data(args.data)
+        regression = load_model(Path(args.model) if args.model else shipped_model_path("regression"))
+        paper = load_model(Path(args.paper_model) if args.paper_model else shipped_model_path("paper"))
+    except (DatasetError, ModelFileError) as exc:
+        return _fail(exc)
+    truth = data.distance_cm
+    figures = table(regression.estimate(data.features).distance_cm, truth)
+    figures["method"] = "regression, the user's height not known (an average person's assumed)"
+    figures["height_known"] = table(regression.estimate(data.features, data.height_cm).distance_cm, truth)
+    figures["paper"] = table(paper.estimate(data.features).distance_cm, truth)
+    figures["baseline"] = table(GeometricBaseline(config.identity.head_box_margin).estimate(data.features).distance_cm, truth)
+    if args.plot:
+        draw_area_distribution(data, Path(args.plot))
+    if args.json:
+        print(json.dumps(figures))
+        return 0
+    print(f"{len(data)} rows; distances in cm; MSD = mean signed deviation (estimate - truth)")
+    for name, result in (("regression (default), user's height not known", figures),
+                         ("regression, user's height known", figures["height_known"]),
+                         ("paper: classifier + continuous post-processing", figures["paper"]),
+                         ("geometric baseline", figures["baseline"])):
+        print(format_table(name, result))
+    if args.plot:
+        print(f"W×H distribution written to {args.plot}")
+    return 0

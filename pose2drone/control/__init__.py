@@ -1,0 +1,1 @@
+"""Control: PID face following, gesture maneuvers, modes, Kalman smoothing and the safety supervisor."""

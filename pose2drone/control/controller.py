@@ -1,0 +1,157 @@
+"""One control step: keys, the newest perception result and telemetry in; the setpoint for the
+backend (and any command to carry out on it) out. Controller → smoother → supervisor, always."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from pose2drone.config import Config
+from pose2drone.control.follow import FaceFollower
+from pose2drone.control.maneuvers import PHOTO_ACTION, Maneuver, ManeuverPlanner
+from pose2drone.control.modes import Command, Key, Mode, ModeMachine
+from pose2drone.control.safety import Action, SafetySupervisor, Situation
+from pose2drone.control.smoother import MeasurementFilter, SetpointSmoother
+from pose2drone.gestures.table import GestureTable
+from pose2drone.types import GestureEvent, Setpoint, Telemetry
+
+
+@dataclass(frozen=True)
+class Observation:
+    """One perception result as the controller reads it. Offsets: the head-box centre from the
+    image centre as fractions of the frame's width and height (x right, y down); None without a
+    user in view."""
+
+    t: float  # capture time of the frame
+    offset_x: float | None = None
+    offset_y: float | None = None
+    distance_cm: float | None = None
+    gesture: GestureEvent | None = None
+
+    @property
+    def sees_user(self) -> bool:
+        return self.offset_x is not None and self.offset_y is not None
+
+
+@dataclass(frozen=True)
+class ControlOutput:
+    setpoint: Setpoint  # what goes to the backend, after the supervisor
+    mode: Mode
+    action: Action
+    reason: str = ""
+    command: Command | None = None  # to carry out on the backend this step
+    started: str | None = None  # the gesture acted on this step (a maneuver started, or a photo)
+    photo: bool = False  # Cheese: the app saves the frame
+    maneuver: str | None = None  # the maneuver in progress
+
+
+class Controller:
+    def __init__(self, config: Config, table: GestureTable | None = None, mode: Mode = Mode.MANUAL) -> None:
+        self.config = config
+        self.modes = ModeMachine(config.manual, mode)
+        self.follower = FaceFollower(config.follow)
+        self.planner = ManeuverPlanner(config.maneuvers, table or GestureTable.load(config.gestures.extra_tables))
+        self.measurements = MeasurementFilter(config.smoother)
+        self.smoother = SetpointSmoother(config.smoother)
+        self.supervisor = SafetySupervisor(config.safety)
+        self.maneuver: Maneuver | None = None
+        self._cooldown_until = -math.inf
+        self._last_gesture: tuple[str, float] | None = None
+        self._t: float | None = None
+        self._perception_t: float | None = None
+        self._user_t: float | None = None
+        self._engaged_t: float | None = 0.0 if mode.autonomous else None
+        self._land_sent = False
+
+    def step(self, t: float, observation: Observation | None, keys: Sequence[Key], telemetry: Telemetry) -> ControlOutput:
+        dt = 0.0 if self._t is None else max(0.0, t - self._t)
+        self._t = t
+        command = self._keys(keys, t)
+        started, photo = None, False
+        if observation is not None and (self._perception_t is None or observation.t > self._perception_t):
+            started, photo = self._observe(observation)
+        if not telemetry.in_air:
+            self.smoother.reset()
+            self.follower.forget()
+            self.maneuver = None
+        raw = self._raw_setpoint(t, dt)
+        decision = self.supervisor.decide(self.smoother.smooth(raw), Situation(
+            t, telemetry, self.modes.mode.autonomous, self._perception_t,
+            self._user_t if self._user_t is not None else self._engaged_t))
+        self.follower.note_own_yaw(decision.setpoint.yaw_rate_dps, dt)
+        if decision.action is Action.LAND and not self._land_sent and command is None:
+            command = Command.LAND
+        if command in (Command.LAND, Command.QUIT):
+            self._land_sent = True
+        return ControlOutput(decision.setpoint, self.modes.mode, decision.action, decision.reason, command,
+                             started, photo, self.maneuver.name if self.maneuver else None)
+
+    def _keys(self, keys: Sequence[Key], t: float) -> Command | None:
+        command = None
+        for key in keys:
+            was_autonomous = self.modes.mode.autonomous
+            result = self.modes.press(key, t)
+            if result.took_over:
+                self.maneuver = None
+                self.follower.reset()
+            if result.mode.autonomous and not was_autonomous:
+                self._engaged_t, self._user_t = t, None
+            if result.command is Command.EMERGENCY:
+                self.supervisor.emergency()
+            elif result.command is Command.TAKEOFF:
+                self.supervisor.landed()
+                self._land_sent = False
+            if result.command is not None and command is not Command.EMERGENCY:
+                command = result.command
+        return command
+
+    def _observe(self, obs: Observation) -> tuple[str | None, bool]:
+        self._perception_t = obs.t
+        if obs.sees_user:
+            self._user_t = obs.t
+            self.measurements.update(obs.offset_x, obs.offset_y, obs.distance_cm, obs.t)  # type: ignore[arg-type]
+        if obs.gesture is None or not self.modes.mode.takes_gestures:
+            return None, False
+        return self._gesture(obs.gesture.name, obs.t)
+
+    def _gesture(self, name: str, t: float) -> tuple[str | None, bool]:
+        last, self._last_gesture = self._last_gesture, (name, t)
+        if last is not None and last[0] == name and t - last[1] < self.config.maneuvers.held_gap_s:
+            return None, False  # the same gesture still held
+        if self.planner.action(name) == PHOTO_ACTION:
+            self.maneuver = None  # the one gesture that interrupts a maneuver: hold still for the photo
+            return name, True
+        if self.maneuver is not None or t < self._cooldown_until:
+            return None, False
+        estimate = self.measurements.estimate(t)
+        distance_cm = estimate.distance_cm if estimate is not None else math.nan
+        if not math.isfinite(distance_cm):
+            distance_cm = self.config.follow.target_distance_cm
+        self.maneuver = self.planner.plan(name, t, distance_cm / 100.0)
+        if self.maneuver is None:
+            return None, False
+        self.follower.reset()
+        return name, False
+
+    def _follow(self, t: float, dt: float) -> Setpoint:
+        seen = self._user_t is not None and t - self._user_t <= self.config.follow.hold_estimate_s
+        return self.follower.step(self.measurements.estimate(t) if seen else None, t, dt)
+
+    def _raw_setpoint(self, t: float, dt: float) -> Setpoint:
+        maneuver = self.maneuver
+        if maneuver is not None:
+            if not maneuver.done(t):
+                planned = maneuver.setpoint(t)
+                if not maneuver.keeps_distance:
+                    return planned
+                held = self._follow(t, dt)
+                return Setpoint(held.forward, planned.right, held.up, planned.yaw_rate_dps, t)
+            self._cooldown_until = t + self.config.maneuvers.cooldown_s
+            self.maneuver = None
+        mode = self.modes.mode
+        if mode.follows:
+            return self._follow(t, dt)
+        if mode is Mode.MANUAL:
+            return self.modes.manual_setpoint(t)
+        return Setpoint(t=t)

@@ -1,0 +1,140 @@
+"""The closed loop on simulated time: scripted person → camera → real perception pipeline →
+controller → smoother → supervisor → simulator backend → vehicle, tick after tick."""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from bridges.sim import SimBackend
+from pose2drone.config import Config
+from pose2drone.control.controller import Controller, ControlOutput, Observation
+from pose2drone.control.modes import Command, Key, Mode
+from pose2drone.perception.distance.estimator import DistanceEstimator
+from pose2drone.sim.camera import PinholeCamera
+from pose2drone.sim.drone import DroneState, SimDrone
+from pose2drone.sim.kinematics import Person3D, Placement
+from pose2drone.sim.perception import DistanceSource, EstimatedDistance, SimPerception
+from pose2drone.sim.script import Cue, PersonScript
+from pose2drone.types import GestureEvent, Joint, Setpoint
+
+PHYSICS_SUBSTEPS = 2
+
+
+@dataclass(frozen=True)
+class Scenario:
+    script: PersonScript
+    keys: tuple[tuple[float, Key], ...] = ()
+    drone_start: DroneState = DroneState()
+    duration_s: float | None = None  # the script's own by default
+    # From this time on the perception pipeline delivers nothing more (a hung camera or model).
+    freeze_perception_at: float | None = None
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One control tick: truths from the simulator and what the loop did."""
+
+    t: float
+    drone: DroneState
+    person: Placement
+    distance_cm: float  # true, drone to person on the ground plane
+    estimate_cm: float  # the distance the controller last received (NaN: none)
+    centring: float  # true head offset from the image centre, fraction of the width (NaN: not ahead)
+    setpoint: Setpoint  # what reached the backend
+    mode: Mode
+    maneuver: str | None
+    reason: str
+
+
+@dataclass
+class Trace:
+    samples: list[Sample] = field(default_factory=list)
+    recognised: list[GestureEvent] = field(default_factory=list)
+    executed: list[tuple[str, float]] = field(default_factory=list)  # gestures acted on: (name, t)
+    cues: list[Cue] = field(default_factory=list)
+
+    def column(self, name: str) -> np.ndarray:
+        return np.array([getattr(s, name) for s in self.samples], dtype=np.float64)
+
+
+def true_centring(person: Person3D, camera: PinholeCamera) -> float:
+    head = person.joints[[Joint.NOSE, Joint.NECK]].mean(axis=0, keepdims=True)
+    cam = camera.to_camera(head)
+    if cam[0, 2] <= 0:
+        return math.nan
+    pixels, _ = camera.image_points(cam)
+    return float(pixels[0, 0] / camera.intrinsics.width - 0.5)
+
+
+class ClosedLoop:
+    def __init__(self, config: Config, scenario: Scenario, distance: DistanceSource | None = None) -> None:
+        self.config = config
+        self.scenario = scenario
+        rng = np.random.default_rng(config.sim.seed)
+        self.drone = SimDrone(config.sim, scenario.drone_start)
+        self.backend = SimBackend(self.drone)
+        self.controller = Controller(config)
+        if distance is None:  # the configured estimator (the shipped regression network by default)
+            distance = EstimatedDistance(DistanceEstimator(config.distance, config.identity.head_box_margin))
+        self.perception = SimPerception(config, distance, rng)
+
+    def _capture(self, t: float, placement: Placement, person: Person3D, pending: deque[tuple[float, Observation]],
+                 trace: Trace) -> None:
+        s = self.drone.state
+        true_cm = 100.0 * math.hypot(placement.x - s.x, placement.y - s.y)
+        perceived = self.perception.perceive(person, self.drone.camera, t, true_cm)
+        if perceived.gesture is not None:
+            trace.recognised.append(perceived.gesture)
+        pending.append((t + self.config.sim.perception_latency_s, perceived.observation))
+
+    def _carry_out(self, command: Command | None) -> None:
+        if command is Command.TAKEOFF:
+            self.backend.takeoff()
+        elif command in (Command.LAND, Command.QUIT):
+            self.backend.land()
+        elif command is Command.EMERGENCY:
+            self.backend.emergency()
+
+    def run(self) -> Trace:
+        c, sc = self.config.sim, self.scenario
+        dt, frame_dt = 1.0 / c.control_hz, 1.0 / c.perception_fps
+        duration = sc.duration_s if sc.duration_s is not None else sc.script.duration_s
+        trace = Trace(cues=sc.script.cues)
+        keys = sorted(sc.keys, key=lambda k: k[0])
+        pending: deque[tuple[float, Observation]] = deque()
+        newest: Observation | None = None
+        next_frame = 0.0
+        self.backend.connect()
+        for tick in range(int(round(duration / dt)) + 1):
+            t = tick * dt
+            pose = sc.script.at(t)
+            person = pose.person(sc.script.body)
+            if t + 1e-9 >= next_frame:
+                if sc.freeze_perception_at is None or t < sc.freeze_perception_at:
+                    self._capture(t, pose.placement, person, pending, trace)
+                while next_frame <= t + 1e-9:
+                    next_frame += frame_dt
+            while pending and pending[0][0] <= t + 1e-9:
+                newest = pending.popleft()[1]
+            pressed = [key for when, key in keys if t - dt < when <= t]
+            out = self.controller.step(t, newest, pressed, self.backend.telemetry())
+            self._carry_out(out.command)
+            self.backend.send(out.setpoint)
+            if out.started is not None:
+                trace.executed.append((out.started, t))
+            trace.samples.append(self._sample(t, pose.placement, person, out, newest))
+            for _ in range(PHYSICS_SUBSTEPS):
+                self.backend.advance(dt / PHYSICS_SUBSTEPS)
+        return trace
+
+    def _sample(self, t: float, placement: Placement, person: Person3D, out: ControlOutput,
+                newest: Observation | None) -> Sample:
+        """Truths at the tick's start (the vehicle has not moved on yet)."""
+        s = self.drone.state
+        estimate = newest.distance_cm if newest is not None and newest.distance_cm is not None else math.nan
+        return Sample(t, s, placement, 100.0 * math.hypot(placement.x - s.x, placement.y - s.y), estimate,
+                      true_centring(person, self.drone.camera), out.setpoint, out.mode, out.maneuver, out.reason)

@@ -1,0 +1,107 @@
+"""The whole control step: gestures to maneuvers, keyboard override, emergency, supervisor last."""
+
+from __future__ import annotations
+
+from pose2drone.config import Config
+from pose2drone.control.controller import Controller, Observation
+from pose2drone.control.modes import Command, Key, Mode
+from pose2drone.control.safety import Action
+from pose2drone.types import GestureEvent, Telemetry
+
+DT = 1 / 30
+FLYING = Telemetry(battery_pct=80.0, height_m=1.5, armed=True, in_air=True, link_alive=True, vehicle="fake")
+GROUNDED = Telemetry(battery_pct=80.0, height_m=0.0, armed=False, in_air=False, link_alive=True, vehicle="fake")
+
+
+class Loop:
+    """Drives a controller at 30 Hz with a user standing centred at 2 m, frames at 15 FPS."""
+
+    def __init__(self, mode: Mode) -> None:
+        self.controller = Controller(Config(), mode=mode)
+        self.k = 0
+        self.outputs = []  # type: ignore[var-annotated]
+
+    def run(self, seconds: float, gestures: dict[int, str] | None = None, keys: dict[int, Key] | None = None,
+            telemetry: Telemetry = FLYING) -> None:
+        for _ in range(int(round(seconds / DT))):
+            t = self.k * DT
+            name = (gestures or {}).get(self.k)
+            obs = Observation(t, 0.0, 0.0, 200.0, GestureEvent(name, t) if name else None) if self.k % 2 == 0 else None
+            key = (keys or {}).get(self.k)
+            self.outputs.append(self.controller.step(t, obs, [key] if key else [], telemetry))
+            self.k += 1
+
+    @property
+    def started(self) -> list[str]:
+        return [o.started for o in self.outputs if o.started]
+
+
+def test_a_gesture_starts_its_maneuver_and_a_held_gesture_counts_once() -> None:
+    loop = Loop(Mode.GESTURE)
+    loop.run(1.0)
+    held = {k: "Up" for k in range(30, 80, 19)}  # the recognizer repeats while the arms stay up
+    loop.run(4.0, gestures=held)
+    assert loop.started == ["Up"]
+    assert max(o.setpoint.up for o in loop.outputs) > 0.2
+
+
+def test_a_new_gesture_does_not_interrupt_a_maneuver_but_cheese_does() -> None:
+    loop = Loop(Mode.GESTURE)
+    loop.run(1.0)
+    loop.run(0.5, gestures={30: "Cw", 40: "Left"})
+    assert loop.started == ["Cw"] and loop.outputs[-1].maneuver == "Cw"
+    loop.run(0.2, gestures={46: "Cheese"})
+    cheese = [o for o in loop.outputs if o.photo]
+    assert len(cheese) == 1 and cheese[0].maneuver is None
+    loop.run(1.0)
+    assert abs(loop.outputs[-1].setpoint.yaw_rate_dps) < 5.0  # stopped turning, smoothly
+
+
+def test_gestures_are_ignored_unless_the_mode_takes_them() -> None:
+    for mode in (Mode.MANUAL, Mode.FOLLOW):
+        loop = Loop(mode)
+        loop.run(2.0, gestures={30: "Up"})
+        assert loop.started == []
+
+
+def test_the_keyboard_takes_over_a_maneuver_at_once() -> None:
+    loop = Loop(Mode.FOLLOW_GESTURE)
+    loop.run(1.0)
+    loop.run(0.5, gestures={30: "Forward"})
+    assert loop.outputs[-1].maneuver == "Forward"
+    loop.run(0.5, keys={45: Key.BACKWARD})
+    out = loop.outputs[45]
+    assert out.mode is Mode.MANUAL and out.maneuver is None
+    assert loop.outputs[-1].setpoint.forward < 0
+
+
+def test_emergency_key_from_every_mode_stops_everything() -> None:
+    for mode in Mode:
+        loop = Loop(mode)
+        loop.run(1.0, gestures={10: "Up"})
+        loop.run(0.5, keys={30: Key.EMERGENCY})
+        assert loop.outputs[30].command is Command.EMERGENCY
+        assert all(o.action is Action.EMERGENCY and o.setpoint.is_zero for o in loop.outputs[30:])
+
+
+def test_nothing_moves_before_takeoff_and_takeoff_is_a_command() -> None:
+    loop = Loop(Mode.MANUAL)
+    loop.run(0.5, keys={0: Key.TAKEOFF, 3: Key.FORWARD}, telemetry=GROUNDED)
+    assert loop.outputs[0].command is Command.TAKEOFF
+    assert all(o.setpoint.is_zero for o in loop.outputs)
+
+
+def test_a_supervisor_landing_is_sent_once() -> None:
+    loop = Loop(Mode.FOLLOW)
+    controller = loop.controller
+    # Frames keep coming, the user is in none of them.
+    outs = [controller.step(k * DT, Observation(k * DT), [], FLYING) for k in range(int(25 / DT))]
+    lands = [o for o in outs if o.command is Command.LAND]
+    assert len(lands) == 1 and "user lost" in lands[0].reason
+
+
+def test_perception_dead_for_good_lands_too() -> None:
+    controller = Loop(Mode.FOLLOW).controller
+    outs = [controller.step(k * DT, Observation(0.0, 0.0, 0.0, 200.0), [], FLYING) for k in range(int(25 / DT))]
+    assert outs[int(1 / DT)].action is Action.HOVER
+    assert [o.command for o in outs].count(Command.LAND) == 1

@@ -1,0 +1,207 @@
+"""Distance: features, the paper's post-processing, the regression's pinhole scaling, model files,
+training a tiny model, datasets, and the eval command on a small file."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from pose2drone.cli import main
+from pose2drone.config import DistanceConfig
+from pose2drone.perception.distance.dataset import (CLASSES_CM, Dataset, DatasetError, load_csv, save_csv,
+                                                    synthetic_dataset, synthetic_training_set)
+from pose2drone.perception.distance.estimator import DistanceEstimator
+from pose2drone.perception.distance.features import (FEATURE_NAMES, HEAD_AREA, HEAD_HEIGHT, HEAD_WIDTH, NECK_HIP,
+                                                     distance_features)
+from pose2drone.perception.distance.methods import GeometricBaseline, paper_distance
+from pose2drone.perception.distance.model import Architecture, ModelFileError, load_model, shipped_model_path
+from pose2drone.perception.distance.training import TrainSpec, train
+from pose2drone.perception.identity.head_box import head_box
+from pose2drone.perception.view import ViewEstimator
+from pose2drone.sim.body import BodyParams
+from pose2drone.sim.camera import CameraPose, PinholeCamera
+from pose2drone.sim.kinematics import Placement, pose_person
+from pose2drone.sim.observe import ObservationNoise, observe
+from pose2drone.sim.posture import Posture
+from pose2drone.types import Box, IdentityState, Joint, Skeleton, User, View
+
+SIZE_COLUMNS = [i for i, name in enumerate(FEATURE_NAMES) if name.endswith("_px")]
+
+
+def person_at(distance_m: float, heading_deg: float = 180.0, seed: int = 0) -> Skeleton:
+    body = BodyParams()
+    camera = PinholeCamera(pose=CameraPose(z=0.936 * body.height_m))
+    noise = ObservationNoise(joint_noise=0.002, drop_probability=0.0)
+    return observe(pose_person(body, Posture(), Placement(distance_m, 0.0, heading_deg)), camera, noise,
+                   np.random.default_rng(seed))
+
+
+def user_of(skeleton: Skeleton, box: Box | None = None) -> User:
+    return User(skeleton, box or head_box(skeleton, 0.1), "ada", IdentityState.MATCHED, 1.0)
+
+
+@pytest.fixture(scope="module")
+def small_set() -> Dataset:
+    return synthetic_dataset([cm for cm in CLASSES_CM for _ in range(40)], np.random.default_rng(7))
+
+
+def test_features_are_the_papers_seven_then_body_lengths():
+    skeleton = person_at(2.0)
+    box = head_box(skeleton, 0.1)
+    f = distance_features(skeleton, box, View.FRONT, 960)
+    assert f is not None and f.shape == (len(FEATURE_NAMES),)
+    assert f[HEAD_WIDTH] == pytest.approx(box.width) and f[HEAD_HEIGHT] == pytest.approx(box.height)
+    assert f[HEAD_AREA] == pytest.approx(box.width * box.height)
+    assert f[NECK_HIP] == pytest.approx(np.hypot(*(skeleton.xy[Joint.NECK] - skeleton.xy[Joint.L_HIP])))
+    assert list(f[4:7]) == [1.0, 0.0, 0.0]
+    half = distance_features(skeleton, box, View.BACK, 1920)  # a twice as wide frame: half the pixels
+    assert half[HEAD_WIDTH] == pytest.approx(f[HEAD_WIDTH] / 2) and list(half[4:7]) == [0.0, 0.0, 1.0]
+
+
+@pytest.mark.parametrize("box", [None, Box(5, 5, 5, 30), Box(0, 0, math.nan, 10)])
+def test_no_head_box_no_distance(box):
+    skeleton = person_at(2.0)
+    assert distance_features(skeleton, box, View.FRONT, 960) is None
+    if box is not None:
+        assert DistanceEstimator(DistanceConfig()).estimate(user_of(skeleton, box), View.FRONT, 960) is None
+
+
+def test_nan_features_give_nan_not_a_number():
+    model = load_model(shipped_model_path("regression"))
+    features = distance_features(person_at(2.0), head_box(person_at(2.0), 0.1), View.FRONT, 960)
+    bad = np.tile(features, (3, 1))
+    bad[0, HEAD_HEIGHT] = np.nan
+    bad[1, 4:7] = 0.0  # no view
+    result = model.estimate(bad)
+    assert np.isnan(result.distance_cm[:2]).all() and np.isfinite(result.distance_cm[2])
+
+
+def test_paper_post_processing_shares_close_scores():
+    classes = np.array(CLASSES_CM)
+    scores = np.array([[0.05, 0.45, 0.40, 0.05, 0.05], [0.0, 0.0, 0.0, 0.1, 0.9]])
+    result = paper_distance(scores, classes)
+    assert result.distance_cm[0] == pytest.approx((150 * 0.45 + 200 * 0.40) / 0.85)
+    assert result.distance_cm[1] == pytest.approx(300.0)  # 0.1 is 0.8 below the best: no share
+
+
+@pytest.mark.parametrize("method", ["regression", "paper"])
+def test_shipped_models_read_the_synthetic_person(method):
+    estimator = DistanceEstimator(DistanceConfig(method=method))
+    for metres in (1.2, 2.0, 2.8):
+        skeleton = person_at(metres)
+        view = ViewEstimator().estimate(skeleton)
+        estimate = estimator.estimate(user_of(skeleton), view, 960)
+        assert estimate is not None and abs(estimate.distance_cm - 100 * metres) < 30
+        assert estimate.spread_cm > 0
+
+
+def test_regression_is_a_pinhole_k_times_smaller_is_k_times_farther():
+    model = load_model(shipped_model_path("regression"))
+    skeleton = person_at(1.5)
+    features = distance_features(skeleton, head_box(skeleton, 0.1), View.FRONT, 960)
+    scaled = np.tile(features, (3, 1))
+    for row, k in zip(scaled, (1.0, 1.5, 2.0)):
+        row[SIZE_COLUMNS] /= k
+        row[HEAD_AREA] = features[HEAD_AREA] / k**2
+    d = model.estimate(scaled).distance_cm
+    np.testing.assert_allclose(d / d[0], [1.0, 1.5, 2.0], rtol=1e-4)
+
+
+def test_a_known_height_scales_the_regression():
+    model = load_model(shipped_model_path("regression"))
+    skeleton = person_at(2.0)
+    features = distance_features(skeleton, head_box(skeleton, 0.1), View.FRONT, 960)[None, :]
+    average, tall = model.estimate(features).distance_cm[0], model.estimate(features, 1.1 * 172.5).distance_cm[0]
+    assert tall == pytest.approx(1.1 * average)
+
+
+def test_baseline_is_a_pinhole_with_average_sizes():
+    skeleton = person_at(2.0)
+    features = distance_features(skeleton, head_box(skeleton, 0.1), View.FRONT, 960)[None, :]
+    estimate = GeometricBaseline().estimate(features).distance_cm[0]
+    assert 160 < estimate < 240
+    features[0, NECK_HIP] = np.nan  # the head box alone still says something
+    assert np.isfinite(GeometricBaseline().estimate(features).distance_cm[0])
+
+
+def test_a_tiny_model_learns_and_survives_its_file(tmp_path, small_set):
+    train_set = synthetic_training_set("regression", 600, seed=3)
+    spec = TrainSpec(method="regression", epochs=6, batch_size=64, architecture=Architecture(width=32, layers=2, dropout=0.0))
+    model = train(train_set, spec, {"purpose": "test"})
+    errors = np.abs(model.estimate(small_set.features).distance_cm - small_set.distance_cm)
+    constant = np.abs(train_set.distance_cm.mean() - small_set.distance_cm)
+    assert errors.mean() < 0.6 * constant.mean()
+    path = tmp_path / "m.npz"
+    model.save(path)
+    loaded = load_model(path)
+    assert loaded.card["purpose"] == "test" and loaded.card["rows"] == len(train_set)
+    np.testing.assert_allclose(loaded.estimate(small_set.features).distance_cm,
+                               model.estimate(small_set.features).distance_cm, rtol=0.02)
+
+
+def test_the_paper_classifier_trains_on_its_classes(small_set):
+    train_set = synthetic_training_set("paper", 500, seed=4)
+    assert set(train_set.distance_cm) <= set(CLASSES_CM)
+    spec = TrainSpec(method="paper", epochs=4, batch_size=64, architecture=Architecture(width=32, layers=2, dropout=0.0))
+    model = train(train_set, spec, {})
+    estimate = model.estimate(small_set.features).distance_cm
+    assert np.all((estimate >= 100) & (estimate <= 300))
+
+
+@pytest.mark.parametrize("content, message", [(b"not a zip", "corrupt"), (None, "not found")])
+def test_bad_model_files_are_refused(tmp_path, content, message):
+    path = tmp_path / "m.npz"
+    if content is not None:
+        path.write_bytes(content)
+    with pytest.raises(ModelFileError, match=message):
+        load_model(path)
+
+
+def test_an_old_model_file_is_refused(tmp_path):
+    path = tmp_path / "old.npz"
+    np.savez(path, meta=np.array(json.dumps({"format": "pose2drone-distance-model", "version": 0})))
+    with pytest.raises(ModelFileError, match="version 0"):
+        load_model(path)
+
+
+def test_csv_round_trip_and_bad_csv(tmp_path, small_set):
+    path = tmp_path / "rows.csv"
+    save_csv(small_set, path)
+    save_csv(small_set, path, append=True)
+    loaded = load_csv(path)
+    assert len(loaded) == 2 * len(small_set)
+    np.testing.assert_allclose(loaded.features[: len(small_set)], small_set.features, rtol=1e-5, equal_nan=True)
+    np.testing.assert_allclose(loaded.height_cm[: len(small_set)], small_set.height_cm, rtol=1e-5)
+    (tmp_path / "bad.csv").write_text("a,b\n1,2\n")
+    with pytest.raises(DatasetError, match="not a distance dataset"):
+        load_csv(tmp_path / "bad.csv")
+
+
+def test_eval_command_prints_table_one_as_json(tmp_path, small_set, capsys):
+    path = tmp_path / "rows.csv"
+    save_csv(small_set, path)
+    png = tmp_path / "fig6.png"
+    assert main(["distance", "eval", str(path), "--json", "--plot", str(png)]) == 0
+    figures = json.loads(capsys.readouterr().out)
+    for result in (figures, figures["baseline"], figures["paper"]):
+        assert {"mae_cm", "msd_cm", "mae_cm_per_class", "mae_cm_between_classes"} <= set(result)
+        assert set(result["mae_cm_per_class"]) == {f"{c:g}" for c in CLASSES_CM}
+    assert figures["mae_cm"] < 30
+    assert png.stat().st_size > 1000
+    assert main(["distance", "eval", str(tmp_path / "missing.csv")]) == 1
+
+
+def test_numpy_forward_pass_is_the_networks():
+    import torch
+
+    from pose2drone.perception.distance.network import DistanceNet, NumpyNet
+
+    torch.manual_seed(0)
+    net = DistanceNet(5, 3, width=16, layers=3, dropout=0.5).eval()
+    x = np.random.default_rng(0).normal(size=(4, 5))
+    with torch.no_grad():
+        expected = net(torch.from_numpy(x.astype(np.float32))).numpy()
+    np.testing.assert_allclose(NumpyNet(net)(x), expected, rtol=1e-5, atol=1e-6)
