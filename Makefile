@@ -5,7 +5,7 @@ CLI    := $(VENV)/bin/pose2drone
 STAMP  := $(VENV)/.installed
 DATA   ?= ../shared/data
 
-.PHONY: setup models demo test bench
+.PHONY: setup models demo perceive test bench
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -23,10 +23,13 @@ models: $(STAMP)
 	$(CLI) models fetch
 
 demo: models
+	$(CLI) demo --out out/demo
+
+perceive: models
 	$(CLI) perceive $(DATA)/gestures
 
 test: models
 	$(PY) -m pytest
 
 bench: models
-	$(PY) bench/perception.py
+	for script in bench/*.py; do $(PY) $$script || exit 1; done

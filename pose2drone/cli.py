@@ -1,4 +1,4 @@
-"""The `pose2drone` command: one subcommand module each under pose2drone/commands/."""
+"""The `pose2drone` command. Each subcommand lives in its own module under pose2drone/commands/."""
 
 from __future__ import annotations
 
@@ -8,6 +8,8 @@ import logging
 import sys
 
 from pose2drone.config import ConfigError
+
+DESCRIPTION = "Fly a drone with arm gestures and face following, from its own camera."
 
 # Each module has register(subparsers); its parser sets `run` to a function(args) -> exit code.
 COMMAND_MODULES = (
@@ -22,7 +24,7 @@ COMMAND_MODULES = (
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="pose2drone", description=__doc__)
+    parser = argparse.ArgumentParser(prog="pose2drone", description=DESCRIPTION)
     parser.add_argument("--config", help="TOML file overlaid on the defaults")
     parser.add_argument("-v", "--verbose", action="store_true", help="log debug messages")
     subparsers = parser.add_subparsers(dest="command", required=True)

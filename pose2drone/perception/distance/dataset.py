@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from pose2drone.gestures.table import GestureTable
+from pose2drone.perception.distance.anchors import ANCHOR_NAMES, GroundView, anchor_offsets
 from pose2drone.perception.distance.features import FEATURE_NAMES, distance_features
 from pose2drone.perception.identity.head_box import head_box
 from pose2drone.perception.view import ViewEstimator
@@ -28,7 +29,9 @@ BETWEEN_CLASSES_CM = (120.0, 175.0, 225.0, 280.0)
 # Everyday poses a user standing in front of the drone takes between gestures.
 STANDING_POSES = ("arms_hanging", "walking", "hands_on_hips", "arms_crossed", "one_arm_raised",
                   "waving", "phone_at_ear", "t_pose", "reaching")
-COLUMNS = ("distance_cm", "height_cm", *FEATURE_NAMES, "pose")
+COLUMNS = ("distance_cm", "height_cm", "camera_height_m", "camera_pitch_deg", *FEATURE_NAMES, *ANCHOR_NAMES, "pose")
+# The first format, before the camera's height was recorded: read with the height unknown.
+COLUMNS_WITHOUT_GROUND = ("distance_cm", "height_cm", *FEATURE_NAMES, "pose")
 
 
 class DatasetError(ValueError):
@@ -40,6 +43,7 @@ class Dataset:
     features: np.ndarray  # (n, len(FEATURE_NAMES))
     distance_cm: np.ndarray  # (n,)
     height_cm: np.ndarray  # (n,) the person's height, NaN where not known
+    ground: GroundView  # the camera's height and pitch, the anchors' rows
     poses: tuple[str, ...] = ()
 
     def __len__(self) -> int:
@@ -48,7 +52,8 @@ class Dataset:
     @staticmethod
     def concatenate(parts: list[Dataset]) -> Dataset:
         return Dataset(np.vstack([p.features for p in parts]), np.concatenate([p.distance_cm for p in parts]),
-                       np.concatenate([p.height_cm for p in parts]), tuple(pose for p in parts for pose in p.poses))
+                       np.concatenate([p.height_cm for p in parts]), GroundView.concatenate([p.ground for p in parts]),
+                       tuple(pose for p in parts for pose in p.poses))
 
 
 @dataclass(frozen=True)
@@ -81,7 +86,7 @@ def synthetic_dataset(distances_cm: list[float], rng: np.random.Generator, spec:
     time could not use (no head box) are left out, as they would be there."""
     views = ViewEstimator(spec.gamma)
     poses = _postures(rng)
-    rows, truth, heights, names = [], [], [], []
+    rows, truth, heights, names, cameras, offsets = [], [], [], [], [], []
     for cm in distances_cm:
         name, make_posture = next(poses)
         body = sample_body(rng)
@@ -98,28 +103,45 @@ def synthetic_dataset(distances_cm: list[float], rng: np.random.Generator, spec:
             truth.append(cm)
             heights.append(100.0 * body.height_m)
             names.append(name)
+            cameras.append((camera.pose.z, camera.pose.pitch_deg))
+            offsets.append(anchor_offsets(skeleton, camera.intrinsics))
+    cameras_array = np.array(cameras, dtype=np.float64).reshape(-1, 2)
+    ground = GroundView(cameras_array[:, 0], cameras_array[:, 1], np.array(offsets).reshape(-1, len(ANCHOR_NAMES)))
     return Dataset(np.array(rows).reshape(-1, len(FEATURE_NAMES)), np.array(truth, dtype=np.float64),
-                   np.array(heights, dtype=np.float64), tuple(names))
+                   np.array(heights, dtype=np.float64), ground, tuple(names))
+
+
+def _header(path: Path) -> tuple[str, ...] | None:
+    with path.open(newline="", encoding="utf-8") as handle:
+        header = next(csv.reader(handle), None)
+    return None if header is None else tuple(header)
 
 
 def save_csv(dataset: Dataset, path: Path, append: bool = False) -> None:
     fresh = not (append and path.exists())
+    if not fresh and _header(path) != COLUMNS:
+        raise DatasetError(f"{path}: not a distance dataset of this format (columns {', '.join(COLUMNS)}); "
+                           "write the rows to a new file")
     path.parent.mkdir(parents=True, exist_ok=True)
+    ground = dataset.ground
     with path.open("w" if fresh else "a", newline="", encoding="utf-8") as handle:
         writer = csv.writer(handle)
         if fresh:
             writer.writerow(COLUMNS)
         poses = dataset.poses or ("",) * len(dataset)
-        for cm, height, row, pose in zip(dataset.distance_cm, dataset.height_cm, dataset.features, poses):
-            writer.writerow([f"{cm:g}", *(("" if math.isnan(v) else f"{v:.6g}") for v in (height, *row)), pose])
+        for i, pose in enumerate(poses):
+            numbers = (dataset.height_cm[i], ground.camera_height_m[i], ground.camera_pitch_deg[i],
+                       *dataset.features[i], *ground.offsets[i])
+            writer.writerow([f"{dataset.distance_cm[i]:g}", *("" if math.isnan(v) else f"{v:.6g}" for v in numbers), pose])
 
 
 def load_csv(path: Path) -> Dataset:
+    """Files of the first format (no camera height) load with the camera's height unknown."""
     try:
         with path.open(newline="", encoding="utf-8") as handle:
             reader = csv.reader(handle)
-            header = next(reader, None)
-            if header is None or tuple(header) != COLUMNS:
+            header = tuple(next(reader, ()))
+            if header not in (COLUMNS, COLUMNS_WITHOUT_GROUND):
                 raise DatasetError(f"{path}: not a distance dataset (expected columns {', '.join(COLUMNS)})")
             rows = list(reader)
     except FileNotFoundError:
@@ -127,10 +149,15 @@ def load_csv(path: Path) -> Dataset:
     except UnicodeDecodeError:
         raise DatasetError(f"{path}: not a text CSV file") from None
     try:
-        values = np.array([[float(v) if v else math.nan for v in row[:-1]] for row in rows]).reshape(-1, len(COLUMNS) - 1)
+        values = np.array([[float(v) if v else math.nan for v in row[:-1]] for row in rows]).reshape(-1, len(header) - 1)
     except ValueError as exc:
         raise DatasetError(f"{path}: a row is not numbers ({exc})") from None
-    return Dataset(values[:, 2:], values[:, 0], values[:, 1], tuple(row[-1] for row in rows))
+    poses = tuple(row[-1] for row in rows)
+    if header == COLUMNS_WITHOUT_GROUND:
+        return Dataset(values[:, 2:], values[:, 0], values[:, 1], GroundView.unknown(len(rows)), poses)
+    features = slice(4, 4 + len(FEATURE_NAMES))
+    ground = GroundView(values[:, 2], values[:, 3], values[:, features.stop:])
+    return Dataset(values[:, features], values[:, 0], values[:, 1], ground, poses)
 
 
 # The held-out test set's seed; training sets are drawn from other seeds.
