@@ -84,4 +84,11 @@ def test_collect_records_the_person_at_the_given_distance(tmp_path, monkeypatch,
     rows = load_csv(out)
     assert len(rows) == 2 and set(rows.distance_cm) == {250.0} and set(rows.height_cm) == {170.0}
     assert np.isfinite(rows.features[:, :4]).all()
+    assert np.isnan(rows.ground.camera_height_m).all()  # a camera alone does not know its height
+    assert main(["distance", "collect", "--cm", "250", "--source", str(DATA / "gestures" / photo), "--out", str(out),
+                 "--camera-height-m", "1.4", "--camera-pitch-deg", "2"]) == 0
+    last = load_csv(out).ground
+    assert (last.camera_height_m[-1], last.camera_pitch_deg[-1]) == (1.4, 2.0) and np.isfinite(last.offsets[-1]).any()
     assert main(["distance", "collect", "--cm", "250", "--source", str(tmp_path / "none"), "--out", str(out)]) == 1
+    assert main(["distance", "collect", "--cm", "250", "--source", str(DATA / "gestures" / photo), "--out", str(out),
+                 "--camera-height-m", "1.4"]) == 1  # a height without the pitch is no geometry

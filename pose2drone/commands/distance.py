@@ -11,6 +11,8 @@ import cv2
 import numpy as np
 
 from pose2drone.config import Config, load_config
+from pose2drone.perception.distance.altitude import regression_with_altitude
+from pose2drone.perception.distance.anchors import GroundView, anchor_offsets
 from pose2drone.perception.distance.dataset import (Dataset, DatasetError, SyntheticSpec, load_csv, save_csv,
                                                     synthetic_test_set, synthetic_training_set)
 from pose2drone.perception.distance.evaluation import draw_area_distribution, format_table, table
@@ -24,6 +26,7 @@ from pose2drone.perception.identity.tracker import UserTracker
 from pose2drone.perception.models import ModelError
 from pose2drone.perception.pose import PoseEstimator
 from pose2drone.perception.view import ViewEstimator
+from pose2drone.sim.camera import Intrinsics
 from pose2drone.video.factory import SOURCE_HELP, make_source
 from pose2drone.video.source import SourceError
 
@@ -40,6 +43,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     collect.add_argument("--source", required=True, help=SOURCE_HELP)
     collect.add_argument("--out", required=True, help="CSV file the rows are appended to")
     collect.add_argument("--height-cm", type=float, help="the user's height, if known")
+    collect.add_argument("--camera-height-m", type=float,
+                         help="the camera's height above the ground the user stands on, if known")
+    collect.add_argument("--camera-pitch-deg", type=float, help="the camera's pitch, + looking down (with --camera-height-m)")
     collect.add_argument("--frames", type=int, default=0, help="stop after this many rows (0: until the source ends)")
     collect.add_argument("--save-frames", metavar="DIR", help="also write each used frame as a JPEG into DIR")
     collect.set_defaults(run=run_collect)
@@ -83,6 +89,8 @@ def _fail(message: object) -> int:
 
 def run_collect(args: argparse.Namespace) -> int:
     config = load_config(args.config)
+    if (args.camera_height_m is None) != (args.camera_pitch_deg is None):
+        return _fail("give --camera-height-m and --camera-pitch-deg together (the geometry needs both)")
     try:
         templates = load_templates()
         embedder = FaceEmbedder() if templates.names else None
@@ -95,7 +103,7 @@ def run_collect(args: argparse.Namespace) -> int:
     frames_dir = Path(args.save_frames) if args.save_frames else None
     if frames_dir:
         frames_dir.mkdir(parents=True, exist_ok=True)
-    rows, skipped = [], 0
+    rows, offsets, skipped = [], [], 0
     with source:
         for frame in source:
             if source.independent_frames:
@@ -107,6 +115,7 @@ def run_collect(args: argparse.Namespace) -> int:
                 skipped += 1
                 continue
             rows.append(features)
+            offsets.append(anchor_offsets(user.skeleton, Intrinsics(width=frame.width, height=frame.height)))
             if frames_dir:
                 cv2.imwrite(str(frames_dir / f"{args.cm:g}cm_{frame.index:06d}.jpg"), frame.image)
             if args.frames and len(rows) >= args.frames:
@@ -114,8 +123,15 @@ def run_collect(args: argparse.Namespace) -> int:
     if not rows:
         return _fail(f"no frame showed the user's head; nothing written ({skipped} frames skipped)")
     height = args.height_cm if args.height_cm else np.nan
-    data = Dataset(np.array(rows), np.full(len(rows), args.cm), np.full(len(rows), height), ("collected",) * len(rows))
-    save_csv(data, Path(args.out), append=True)
+    known = args.camera_height_m is not None
+    ground = GroundView(np.full(len(rows), args.camera_height_m if known else np.nan),
+                        np.full(len(rows), args.camera_pitch_deg if known else np.nan), np.array(offsets))
+    data = Dataset(np.array(rows), np.full(len(rows), args.cm), np.full(len(rows), height), ground,
+                   ("collected",) * len(rows))
+    try:
+        save_csv(data, Path(args.out), append=True)
+    except DatasetError as exc:
+        return _fail(exc)
     print(f"{len(rows)} rows at {args.cm:g} cm appended to {args.out} ({skipped} frames without the user)")
     return 0
 
@@ -166,9 +182,15 @@ def run_eval(args: argparse.Namespace) -> int:
     except (DatasetError, ModelFileError) as exc:
         return _fail(exc)
     truth = data.distance_cm
-    figures = table(regression.estimate(data.features).distance_cm, truth)
-    figures["method"] = "regression, the user's height not known (an average person's assumed)"
-    figures["height_known"] = table(regression.estimate(data.features, data.height_cm).distance_cm, truth)
+    fused, used = regression_with_altitude(regression, data.features, data.ground)
+    figures = table(fused.distance_cm, truth)
+    figures["method"] = ("regression fused with the camera's height above the ground, the user's height not known; "
+                         "the regression alone where the camera's height is not known")
+    figures["altitude_rows"] = int(used.sum())
+    figures["height_known"] = table(regression_with_altitude(regression, data.features, data.ground,
+                                                             data.height_cm)[0].distance_cm, truth)
+    figures["no_altitude"] = table(regression.estimate(data.features).distance_cm, truth)
+    figures["no_altitude_height_known"] = table(regression.estimate(data.features, data.height_cm).distance_cm, truth)
     figures["paper"] = table(paper.estimate(data.features).distance_cm, truth)
     figures["baseline"] = table(GeometricBaseline(config.identity.head_box_margin).estimate(data.features).distance_cm, truth)
     if args.plot:
@@ -177,8 +199,11 @@ def run_eval(args: argparse.Namespace) -> int:
         print(json.dumps(figures))
         return 0
     print(f"{len(data)} rows; distances in cm; MSD = mean signed deviation (estimate - truth)")
-    for name, result in (("regression (default), user's height not known", figures),
-                         ("regression, user's height known", figures["height_known"]),
+    print(f"{figures['altitude_rows']} rows fused with the camera's height above the ground")
+    for name, result in (("regression + camera height (default), user's height not known", figures),
+                         ("regression + camera height, user's height known", figures["height_known"]),
+                         ("regression alone, user's height not known", figures["no_altitude"]),
+                         ("regression alone, user's height known", figures["no_altitude_height_known"]),
                          ("paper: classifier + continuous post-processing", figures["paper"]),
                          ("geometric baseline", figures["baseline"])):
         print(format_table(name, result))

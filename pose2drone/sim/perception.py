@@ -23,19 +23,22 @@ from pose2drone.types import Frame, GestureEvent, User, View
 
 
 class DistanceSource(Protocol):
-    def distance_cm(self, user: User, view: View, frame_width: int, true_cm: float) -> float | None:
+    def distance_cm(self, user: User, view: View, camera: PinholeCamera, true_cm: float) -> float | None:
         """The user's distance in cm, or None; `true_cm` is only for stand-ins that need it."""
 
 
 class EstimatedDistance:
     """The distance issue's DistanceEstimator (regression network, the paper's classifier or the
-    geometric baseline) on the tracked user's features."""
+    geometric baseline) on the tracked user's features, told the drone's height and the camera's
+    pitch as its telemetry would (the person stands on the simulated ground, z = 0)."""
 
     def __init__(self, estimator: DistanceEstimator) -> None:
         self._estimator = estimator
 
-    def distance_cm(self, user: User, view: View, frame_width: int, true_cm: float) -> float | None:
-        estimate = self._estimator.estimate(user, view, frame_width)
+    def distance_cm(self, user: User, view: View, camera: PinholeCamera, true_cm: float) -> float | None:
+        k = camera.intrinsics
+        estimate = self._estimator.estimate(user, view, k.width, camera_height_m=camera.pose.z,
+                                            camera_pitch_deg=camera.pose.pitch_deg, intrinsics=k)
         return None if estimate is None else estimate.distance_cm
 
 
@@ -46,7 +49,7 @@ class NoisyTruth:
         self._sigma = relative_sigma
         self._rng = rng
 
-    def distance_cm(self, user: User, view: View, frame_width: int, true_cm: float) -> float | None:
+    def distance_cm(self, user: User, view: View, camera: PinholeCamera, true_cm: float) -> float | None:
         return true_cm * (1.0 + self._sigma * float(self._rng.normal()))
 
 
@@ -89,6 +92,6 @@ class SimPerception:
             return Perceived(Observation(t, gesture=gesture), None, view, gesture)
         cx, cy = user.head_box.center
         k = camera.intrinsics
-        distance = self._distance.distance_cm(user, view, k.width, true_cm)
+        distance = self._distance.distance_cm(user, view, camera, true_cm)
         observation = Observation(t, cx / k.width - 0.5, cy / k.height - 0.5, distance, gesture)
         return Perceived(observation, user, view, gesture)

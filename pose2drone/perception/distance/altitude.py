@@ -14,9 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from pose2drone.perception.distance.anchors import ANCHORS, GroundView, segment_fractions
+from pose2drone.perception.distance.anchors import ANCHORS, FRACTION_COVARIANCE, HEIGHT_FRACTIONS, SWAY_M, GroundView
 from pose2drone.perception.distance.features import AVERAGE_HEIGHT_CM
-from pose2drone.perception.distance.methods import Estimates
+from pose2drone.perception.distance.methods import Estimates, relative_height
 from pose2drone.perception.distance.model import DistanceModel
 
 # A pose estimator's error on one joint, as a fraction of the person's height in the image (the
@@ -29,24 +29,13 @@ HEIGHT_SPREAD = 0.02
 PLAUSIBLE_HEIGHT_M = (0.9, 2.3)
 
 
-def _anchor_model() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Each anchor's mean height fraction r, the covariance of the r's (shared segments), sway (m)."""
-    mean, spread = segment_fractions()
-    depth = np.array([a.segments for a in ANCHORS])
-    r = np.cumsum(mean)[depth - 1]
-    shared = np.cumsum(spread**2)[np.minimum.outer(depth, depth) - 1]
-    return r, shared, np.array([a.sway_m for a in ANCHORS])
-
-
 def fuse_altitude(average: Estimates, ground: GroundView, height_cm: np.ndarray | float | None = None) -> Estimates:
     """The distance from the regression's estimate for an average-height person (its size a) and
     the anchors against the horizon; NaN rows where the geometry cannot say: no camera height or
     pitch, no anchor seen, or a solution that is no standing person."""
-    n, count = len(average.distance_cm), len(ANCHORS)
-    camera = np.broadcast_to(np.asarray(ground.camera_height_m, dtype=np.float64), n)
-    pitch = np.broadcast_to(np.asarray(ground.camera_pitch_deg, dtype=np.float64), n)
-    offsets = np.broadcast_to(np.atleast_2d(np.asarray(ground.offsets, dtype=np.float64)), (n, count))
-    height = np.broadcast_to(np.asarray(np.nan if height_cm is None else height_cm, dtype=np.float64), n) / 100
+    n = len(average.distance_cm)
+    camera, pitch, offsets = ground.camera_height_m, ground.camera_pitch_deg, ground.offsets
+    height = np.full(n, np.nan) if height_cm is None else np.broadcast_to(np.asarray(height_cm, dtype=np.float64), n) / 100
     depression = np.tan(np.arctan(offsets) + np.radians(pitch)[:, None])
     seen = np.isfinite(depression)
     usable = (np.isfinite(camera) & (camera > 0) & np.isfinite(pitch) & seen.any(axis=1)
@@ -55,42 +44,40 @@ def fuse_altitude(average: Estimates, ground: GroundView, height_cm: np.ndarray 
     seen &= usable[:, None]
     d0 = np.where(usable, average.distance_cm / 100, 1.0)
     a0 = AVERAGE_HEIGHT_CM / 100 / d0
-    sigma0 = a0 * np.where(usable, np.log1p(average.spread_cm / average.distance_cm), 1.0)
+    w0 = 1 / (a0 * np.where(usable, np.log1p(average.spread_cm / average.distance_cm), 1.0)) ** 2
     c = np.where(usable, camera, 1.0)
     t = np.where(seen, depression, 0.0)
     u = np.where(seen, offsets, 0.0)
-    known = np.isfinite(height) & (height > 0) & usable
-    r, shared, sway = _anchor_model()
 
-    rows = 2 + count  # the regression, the anchors, the registered height
-    design = np.zeros((n, rows, 2))
-    target = np.zeros((n, rows))
-    cov = np.zeros((n, rows, rows))
-    design[:, 0, 0], target[:, 0], cov[:, 0, 0] = 1.0, a0, sigma0**2
-    anchor = slice(1, 1 + count)
-    design[:, anchor, 0] = np.where(seen, -r, 0.0)
-    design[:, anchor, 1] = np.where(seen, c[:, None], 0.0)
-    target[:, anchor] = t
+    # The anchors: rows (−r, c)·(a, b) = t, correlated through the segments they share; an anchor
+    # not seen is a zero row of unit variance, outside the correlation.
+    design = np.stack([np.where(seen, -HEIGHT_FRACTIONS, 0.0), np.where(seen, c[:, None], 0.0)], axis=2)
     # A joint's pixel noise, through the pitch rotation; the sway as b·t·Δx, b taken as the average person's.
     pixel = JOINT_NOISE * a0[:, None] * (1 + t**2) / (1 + u**2)
-    own = pixel**2 + (t * sway / d0[:, None]) ** 2
+    own = np.where(seen, pixel**2 + (t * SWAY_M / d0[:, None]) ** 2, 1.0)
     pair = seen[:, :, None] & seen[:, None, :]
-    cov[:, anchor, anchor] = np.where(pair, a0[:, None, None] ** 2 * shared + own[:, :, None] * np.eye(count), 0.0)
-    cov[:, anchor, anchor] += np.where(seen, 0.0, 1.0)[:, :, None] * np.eye(count)
-    design[:, -1, 0], design[:, -1, 1] = np.where(known, -1.0, 0.0), np.where(known, height, 0.0)
-    cov[:, -1, -1] = np.where(known, (a0 * HEIGHT_SPREAD) ** 2, 1.0)
+    cov = np.where(pair, a0[:, None, None] ** 2 * FRACTION_COVARIANCE, 0.0) + own[:, :, None] * np.eye(len(ANCHORS))
+    weighted = np.linalg.solve(cov, design)  # C⁻¹ A
+    normal = np.swapaxes(design, 1, 2) @ weighted
+    rhs = np.einsum("nki,nk->ni", weighted, t)
+    # The regression: a = a0; a registered height h: h·b − a = 0.
+    normal[:, 0, 0] += w0
+    rhs[:, 0] += w0 * a0
+    known = np.isfinite(height) & (height > 0) & usable
+    wh = np.where(known, 1 / (a0 * HEIGHT_SPREAD) ** 2, 0.0)
+    h = np.where(known, height, 0.0)
+    normal[:, 0, 0] += wh
+    normal[:, 0, 1] -= wh * h
+    normal[:, 1, 0] -= wh * h
+    normal[:, 1, 1] += wh * h**2
 
-    weights = np.linalg.inv(cov)
-    normal = np.einsum("nki,nkl,nlj->nij", design, weights, design)
-    rhs = np.einsum("nki,nkl,nl->ni", design, weights, target)
     det = normal[:, 0, 0] * normal[:, 1, 1] - normal[:, 0, 1] ** 2
     safe = np.where(det > 0, det, 1.0)
     a = (normal[:, 1, 1] * rhs[:, 0] - normal[:, 0, 1] * rhs[:, 1]) / safe
     b = (normal[:, 0, 0] * rhs[:, 1] - normal[:, 0, 1] * rhs[:, 0]) / safe
     var_b = normal[:, 0, 0] / safe
     standing = (b > 0) & (a > PLAUSIBLE_HEIGHT_M[0] * b) & (a < PLAUSIBLE_HEIGHT_M[1] * b)
-    ok = usable & (det > 0) & standing
-    b = np.where(ok, b, np.nan)
+    b = np.where(usable & (det > 0) & standing, b, np.nan)
     return Estimates(100 / b, 100 * np.sqrt(var_b) / b**2)
 
 
@@ -98,8 +85,11 @@ def regression_with_altitude(model: DistanceModel, features: np.ndarray, ground:
                              height_cm: np.ndarray | float | None = None) -> tuple[Estimates, np.ndarray]:
     """The fused distance where the geometry gives one, else the regression's own (with the
     height where known); and which rows were fused."""
-    own = model.estimate(features, height_cm)
-    fused = fuse_altitude(model.estimate(features), ground, height_cm)
+    average = model.estimate(features)
+    # The regression's own with a known height is the average person's scaled by it (methods).
+    height = relative_height(np.broadcast_to(np.nan if height_cm is None else height_cm, len(average.distance_cm)))
+    own = Estimates(average.distance_cm * height, average.spread_cm * height)
+    fused = fuse_altitude(average, ground, height_cm)
     use = np.isfinite(fused.distance_cm)
     return Estimates(np.where(use, fused.distance_cm, own.distance_cm),
                      np.where(use, fused.spread_cm, own.spread_cm)), use

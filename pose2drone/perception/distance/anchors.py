@@ -4,7 +4,6 @@ image to the camera's own height (perception/distance/altitude)."""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,19 +20,21 @@ STACK = ("ankle_height", "shin", "thigh", "torso")
 @dataclass(frozen=True)
 class Anchor:
     name: str
-    joints: tuple[Joint, ...]  # seen ones are averaged (both sides stand as high)
+    # Averaged (both sides stand as high); a single joint is named twice. Used only when both are seen.
+    joints: tuple[Joint, Joint]
     segments: int  # how many of STACK lie under the point
     sway_m: float  # how far it strays from above the hips, forward or back (one standard deviation)
 
 
 # The neck stands over the hips but for a lean; knees and ankles swing with a stride.
 ANCHORS = (
-    Anchor("neck", (Joint.NECK,), 4, 0.04),
+    Anchor("neck", (Joint.NECK, Joint.NECK), 4, 0.04),
     Anchor("hips", (Joint.R_HIP, Joint.L_HIP), 3, 0.0),
     Anchor("knees", (Joint.R_KNEE, Joint.L_KNEE), 2, 0.02),
     Anchor("ankles", (Joint.R_ANKLE, Joint.L_ANKLE), 1, 0.035),
 )
 ANCHOR_NAMES = tuple(f"{a.name}_below_axis" for a in ANCHORS)
+ANCHOR_JOINTS = np.array([a.joints for a in ANCHORS])
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,16 +58,25 @@ class GroundView:
                             for name in ("camera_height_m", "camera_pitch_deg", "offsets")))
 
 
-def segment_fractions() -> np.ndarray:
-    """Mean fraction of height of each STACK segment, and its spread (uniform ±PROPORTION_SPREAD)."""
+def _height_model() -> tuple[np.ndarray, np.ndarray]:
+    """Each anchor's mean height as a fraction of the person's, and the covariance of those
+    fractions: each segment of STACK varies on its own (uniform ±PROPORTION_SPREAD), and
+    anchors share the segments under both."""
     mean = np.array([getattr(BodyParams(), name) for name in STACK])
-    return np.stack([mean, mean * PROPORTION_SPREAD / math.sqrt(3.0)])
+    variance = (mean * PROPORTION_SPREAD) ** 2 / 3
+    depth = np.array([a.segments for a in ANCHORS])
+    return np.cumsum(mean)[depth - 1], np.cumsum(variance)[np.minimum.outer(depth, depth) - 1]
+
+
+HEIGHT_FRACTIONS, FRACTION_COVARIANCE = _height_model()
+SWAY_M = np.array([a.sway_m for a in ANCHORS])
 
 
 def anchor_offsets(skeleton: Skeleton, intrinsics: Intrinsics) -> np.ndarray:
-    """Per anchor, tan of the angle below the optical axis of its seen joints' mean row (the
-    principal point at the image centre, square pixels); NaN where none is seen."""
-    rows = [skeleton.xy[list(a.joints), 1] for a in ANCHORS]
-    means = [float(np.nanmean(r)) if np.isfinite(r).any() else math.nan for r in rows]
-    return (np.array(means) - intrinsics.height / 2) / intrinsics.focal_px
+    """Per anchor, tan of the angle below the optical axis of its joints' mean row (the principal
+    point at the image centre, square pixels); NaN unless all its joints are seen: where the
+    frame's edge cuts one knee off, the one left in view is the farther one (a step behind), and
+    its row alone would put the person some 10 cm too far."""
+    rows = skeleton.xy[ANCHOR_JOINTS, 1].mean(axis=1)
+    return (rows - intrinsics.height / 2) / intrinsics.focal_px
 
