@@ -79,7 +79,7 @@ class PoseEstimator:
         self._tracks: list[_Track] = []
         self._next_id = 0
         self._frames_since_detection = 0
-        self._next_tile = 0
+        self._sweep_step = 0
         self._new_scene = True
         self._stats = dict(frames=0, detector_runs=0, landmark_runs=0, tracks_started=0, tracks_lost=0,
                            frames_rejected=0, detector_seconds=0.0, landmark_seconds=0.0)
@@ -147,7 +147,8 @@ class PoseEstimator:
         return lost > 0
 
     def _search_regions(self, image: np.ndarray) -> tuple[Region, ...]:
-        """The whole frame plus the next tile of the sweep; every tile on a new scene."""
+        """Every tile and the whole frame on a new scene; while tracking, one region per search,
+        the whole frame and the next tile in turn, so that no frame pays for two detector runs."""
         height, width = image.shape[:2]
         tiles = detection_tiles(width, height, self._config.detection_tile_fraction,
                                 self._config.detection_tile_overlap)
@@ -155,8 +156,8 @@ class PoseEstimator:
         if self._new_scene or not tiles:
             self._new_scene = False
             return (whole, *tiles)
-        self._next_tile = (self._next_tile + 1) % len(tiles)
-        return (whole, tiles[self._next_tile])
+        self._sweep_step = (self._sweep_step + 1) % (2 * len(tiles))
+        return (tiles[self._sweep_step // 2],) if self._sweep_step % 2 else (whole,)
 
     def _find_newcomers(self, image: np.ndarray, room: int) -> None:
         self._stats["detector_runs"] += 1
