@@ -23,7 +23,8 @@ class PoseConfig:
     detect_every: int = 10
     detection_min_score: float = 0.5
     # Far-away people: besides the whole frame the detector sweeps square tiles of this fraction of
-    # the frame's short side (one tile per search while tracking, all of them on a new scene).
+    # the frame's short side (all of them on a new scene; while tracking, the whole frame and one
+    # tile take turns, one per search).
     detection_tile_fraction: float = 0.6
     detection_tile_overlap: float = 0.25
     nms_iou: float = 0.3
@@ -309,6 +310,42 @@ class ForwardGains(PidGains):
 
 
 @dataclass(frozen=True)
+class FeedForwardConfig:
+    """The user's own walking speed along the line of sight, added to the forward PID's output
+    (control/user_speed.py)."""
+
+    # Below 1: the PID keeps part of the work, so an error in the estimate is not flown in full.
+    gain: float = 0.9
+    # Constant-acceleration filter on the user's position along the line of sight: the walker's
+    # jerk as white noise (m²/s⁵), one distance reading's variance (m²), outlier gate.
+    process_noise: float = 300.0
+    measurement_noise: float = 0.05
+    gate_sigmas: float = 5.0
+    # No feed-forward for this long after the filter (re)starts, nor under this speed (noise of a
+    # standing user), nor beyond this limit; the predicting acceleration is held to what a walker
+    # does.
+    warmup_s: float = 0.5
+    dead_band_mps: float = 0.1
+    limit_mps: float = 0.6
+    accel_limit_mps2: float = 1.0
+    # The speed is predicted this far beyond now: what the setpoint smoother and the vehicle's
+    # velocity lag take to fly it.
+    lead_s: float = 0.3
+    # Readings further apart than this restart the estimate.
+    max_gap_s: float = 0.5
+    # Our own forward velocity follows the setpoint sent with this time constant (the vehicle's
+    # speed loop; the simulator's); odometry is kept this long, beyond a perception latency.
+    own_velocity_tau_s: float = 0.25
+    memory_s: float = 2.0
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.gain <= 1.0:
+            raise ConfigError("follow.feed_forward.gain: expected 0..1")
+        if not (self.own_velocity_tau_s > 0 and self.memory_s > 0 and self.max_gap_s > 0):
+            raise ConfigError("follow.feed_forward: time constants must be positive")
+
+
+@dataclass(frozen=True)
 class FollowConfig:
     """Face following (control/follow.py); gains tuned in the simulator (docs/control.md)."""
 
@@ -323,6 +360,8 @@ class FollowConfig:
     # forward speed (m/s) from the distance error in metres, positive = too far; the derivative
     # is the distance filter's own rate estimate.
     forward: ForwardGains = field(default_factory=ForwardGains)
+    # The user's walking speed added to the forward output, so a walker is followed without lag.
+    feed_forward: FeedForwardConfig = field(default_factory=FeedForwardConfig)
     # Unseen user: turn towards where they were last seen (dead-reckoned through our own yaw) at
     # this rate, for up to search_s, once they are at least search_min_deg off the optical axis.
     search_rate_dps: float = 60.0

@@ -19,46 +19,52 @@ FOLLOWING_FROM_S = ENGAGE_AT_S + SETTLE_S
 
 
 @pytest.fixture(scope="module")
-def demo() -> tuple[Trace, list[float]]:
-    scenario = demo_scenario(CONFIG.sim.seed)
-    return ClosedLoop(CONFIG, scenario).run(), scenario.script.motion_changes
+def demo() -> Trace:
+    return ClosedLoop(CONFIG, demo_scenario(CONFIG.sim.seed)).run()
 
 
-def steady_figures(demo: tuple[Trace, list[float]]) -> dict[str, float]:
-    trace, changes = demo
-    mask = steady_mask(trace, FOLLOWING_FROM_S, changes)
+def steady_figures(trace: Trace) -> dict[str, float]:
+    mask = steady_mask(trace, FOLLOWING_FROM_S)
     assert mask.sum() > 300  # more than 10 s of steady following to judge
     return follow_figures(trace, mask, CONFIG.follow.target_distance_cm)
 
 
-def test_steady_state_mean_distance_and_centring(demo: tuple[Trace, list[float]]) -> None:
+def test_steady_state_leaves_out_maneuvers_only_not_the_users_walks(demo: Trace) -> None:
+    mask = steady_mask(demo, FOLLOWING_FROM_S)
+    x, y = (np.array([getattr(s.person, axis) for s in demo.samples]) for axis in ("x", "y"))
+    walking = np.hypot(np.gradient(x), np.gradient(y)) / np.gradient(demo.column("t")) > 0.05
+    walking &= demo.column("t") >= FOLLOWING_FROM_S
+    assert walking.sum() > 200 and mask[walking].all()
+    assert not mask[[s.maneuver is not None for s in demo.samples]].any()
+
+
+def test_steady_state_mean_distance_and_centring(demo: Trace) -> None:
     figures = steady_figures(demo)
     assert abs(figures["distance_cm_mean"] - 200.0) <= 15.0
     assert figures["centering_error_steady_frac"] <= 0.10
 
 
-def test_steady_state_distance_stays_within_15_cm(demo: tuple[Trace, list[float]]) -> None:
+def test_steady_state_distance_stays_within_15_cm(demo: Trace) -> None:
     assert steady_figures(demo)["distance_cm_steady_max_abs_error"] <= 15.0
 
 
-def test_circle_around_ends_in_front_of_the_user_at_the_start_distance(demo: tuple[Trace, list[float]]) -> None:
-    end = circle_end(demo[0])
+def test_circle_around_ends_in_front_of_the_user_at_the_start_distance(demo: Trace) -> None:
+    end = circle_end(demo)
     assert end is not None
     assert end.angle_deg <= 15.0
     assert end.distance_error_cm <= 20.0
 
 
-def test_every_scripted_gesture_is_executed_exactly_once(demo: tuple[Trace, list[float]]) -> None:
-    trace = demo[0]
-    tally = tally_gestures(trace.cues, trace.executed)
-    assert [c.name for c in trace.cues] == ["Side-Right", "Up", "Cw", "Left", "Cheese"]
+def test_every_scripted_gesture_is_executed_exactly_once(demo: Trace) -> None:
+    tally = tally_gestures(demo.cues, demo.executed)
+    assert [c.name for c in demo.cues] == ["Side-Right", "Up", "Cw", "Left", "Cheese"]
     assert tally.executed == tally.scripted == 5
     assert tally.false_maneuvers == 0
-    assert [name for name, _ in trace.executed] == [c.name for c in trace.cues]
+    assert [name for name, _ in demo.executed] == [c.name for c in demo.cues]
 
 
-def test_the_drone_lands_at_the_end(demo: tuple[Trace, list[float]]) -> None:
-    assert demo[0].samples[-1].drone.z == 0.0
+def test_the_drone_lands_at_the_end(demo: Trace) -> None:
+    assert demo.samples[-1].drone.z == 0.0
 
 
 def test_five_minutes_of_walking_without_gestures_give_no_maneuver() -> None:

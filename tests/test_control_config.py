@@ -30,6 +30,7 @@ def test_toml_overrides_nested_gains_and_sections(tmp_path: Path) -> None:
     "[safety]\nuser_lost_hover_s = 30.0\n",
     "[maneuvers]\nmove_cm = -40\n",
     "[smoother]\nno_such_key = 1\n",
+    "[follow.feed_forward]\ngain = 1.5\n",
 ])
 def test_bad_values_are_refused(tmp_path: Path, text: str) -> None:
     path = tmp_path / "c.toml"

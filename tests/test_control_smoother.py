@@ -65,8 +65,9 @@ def test_measurement_filter_predicts_between_frames_and_gates_an_outlier() -> No
     e = f.estimate(4.0 + 0.1)  # 0.1 s past the last frame: predicted forward
     assert abs(e.offset_x - 0.05 * 4.1) < 0.01
     assert abs(e.distance_cm - 200.0) < 5.0
-    f.update(0.205, 0.0, 600.0, 4.1)  # one wild distance reading: skipped
+    assert f.update(0.205, 0.0, 600.0, 4.1) is False  # one wild distance reading: skipped, and said so
     assert abs(f.estimate(4.1).distance_cm - 200.0) < 5.0
+    assert f.update(0.21, 0.0, 201.0, 4.2) is True
 
 
 def test_measurement_filter_restarts_on_a_lasting_jump() -> None:

@@ -60,15 +60,11 @@ def run(args: argparse.Namespace) -> int:
     trace = ClosedLoop(config, scenario, distance).run()
     wall_s = time.perf_counter() - started
     target = config.follow.target_distance_cm
-    steady = steady_mask(trace, ENGAGE_AT_S + SETTLE_S, scenario.script.motion_changes)
-    following = steady_mask(trace, ENGAGE_AT_S + SETTLE_S, [])
+    steady = steady_mask(trace, ENGAGE_AT_S + SETTLE_S)
     circle = circle_end(trace)
     tally = tally_gestures(trace.cues, trace.executed)
-    all_d = trace.column("distance_cm")[following]
     figures = {
         **follow_figures(trace, steady, target),
-        # Walk starts and stops included (only maneuvers and the 3 s after each left out).
-        "distance_cm_following_max_abs_error": float(np.max(np.abs(all_d - target))) if len(all_d) else math.nan,
         "circle_end_angle_deg": circle.angle_deg if circle else math.nan,
         "circle_end_distance_error_cm": circle.distance_error_cm if circle else math.nan,
         "gestures_scripted": tally.scripted,

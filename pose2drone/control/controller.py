@@ -13,6 +13,7 @@ from pose2drone.control.maneuvers import PHOTO_ACTION, Maneuver, ManeuverPlanner
 from pose2drone.control.modes import Command, Key, Mode, ModeMachine
 from pose2drone.control.safety import Action, SafetySupervisor, Situation
 from pose2drone.control.smoother import MeasurementFilter, SetpointSmoother
+from pose2drone.control.user_speed import UserSpeedEstimator
 from pose2drone.gestures.table import GestureTable
 from pose2drone.types import GestureEvent, Setpoint, Telemetry
 
@@ -53,6 +54,7 @@ class Controller:
         self.follower = FaceFollower(config.follow)
         self.planner = ManeuverPlanner(config.maneuvers, table or GestureTable.load(config.gestures.extra_tables))
         self.measurements = MeasurementFilter(config.smoother)
+        self.user_speed = UserSpeedEstimator(config.follow.feed_forward)
         self.smoother = SetpointSmoother(config.smoother)
         self.supervisor = SafetySupervisor(config.safety)
         self.maneuver: Maneuver | None = None
@@ -80,6 +82,7 @@ class Controller:
             t, telemetry, self.modes.mode.autonomous, self._perception_t,
             self._user_t if self._user_t is not None else self._engaged_t))
         self.follower.note_own_yaw(decision.setpoint.yaw_rate_dps, dt)
+        self.user_speed.note_own_forward(decision.setpoint.forward, t)
         if decision.action is Action.LAND and not self._land_sent and command is None:
             command = Command.LAND
         if command in (Command.LAND, Command.QUIT):
@@ -110,7 +113,9 @@ class Controller:
         self._perception_t = obs.t
         if obs.sees_user:
             self._user_t = obs.t
-            self.measurements.update(obs.offset_x, obs.offset_y, obs.distance_cm, obs.t)  # type: ignore[arg-type]
+            # The speed filter is quick, so it takes only the readings the distance filter's gate passed.
+            if self.measurements.update(obs.offset_x, obs.offset_y, obs.distance_cm, obs.t):  # type: ignore[arg-type]
+                self.user_speed.observe(obs.distance_cm, obs.t)  # type: ignore[arg-type]
         if obs.gesture is None or not self.modes.mode.takes_gestures:
             return None, False
         return self._gesture(obs.gesture.name, obs.t)
@@ -136,7 +141,9 @@ class Controller:
 
     def _follow(self, t: float, dt: float) -> Setpoint:
         seen = self._user_t is not None and t - self._user_t <= self.config.follow.hold_estimate_s
-        return self.follower.step(self.measurements.estimate(t) if seen else None, t, dt)
+        if not seen:
+            return self.follower.step(None, t, dt)
+        return self.follower.step(self.measurements.estimate(t), t, dt, self.user_speed.feed_forward_mps(t))
 
     def _raw_setpoint(self, t: float, dt: float) -> Setpoint:
         maneuver = self.maneuver

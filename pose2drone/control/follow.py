@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 
 from pose2drone.config import FollowConfig
-from pose2drone.control.pid import Pid
+from pose2drone.control.pid import Pid, clamp
 from pose2drone.control.smoother import FollowEstimate
 from pose2drone.types import Setpoint
 
@@ -41,8 +41,9 @@ class FaceFollower:
         if self.bearing_deg is not None and math.isfinite(yaw_rate_dps) and dt > 0:
             self.bearing_deg -= yaw_rate_dps * dt
 
-    def step(self, estimate: FollowEstimate | None, t: float, dt: float) -> Setpoint:
-        """estimate: the filtered head and distance when the user is in view, else None."""
+    def step(self, estimate: FollowEstimate | None, t: float, dt: float, feed_forward_mps: float = 0.0) -> Setpoint:
+        """estimate: the filtered head and distance when the user is in view, else None;
+        feed_forward_mps: the user's own speed away from us, added to the distance loop."""
         if estimate is None or not (math.isfinite(estimate.offset_x) and math.isfinite(estimate.offset_y)):
             return self._search(t, dt)
         c = self.config
@@ -54,6 +55,7 @@ class FaceFollower:
         if math.isfinite(estimate.distance_cm):
             error_cm = _dead_band(estimate.distance_cm - c.target_distance_cm, c.distance_dead_band_cm)
             forward = self._forward.step(error_cm / 100.0, dt, estimate.distance_rate_cm_s / 100.0)
+            forward = clamp(forward + feed_forward_mps, c.forward.output_limit)
         return Setpoint(forward=forward, up=up, yaw_rate_dps=yaw, t=t)
 
     def _search(self, t: float, dt: float) -> Setpoint:

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pose2drone.config import SmootherConfig
-from pose2drone.control.kalman import ConstantVelocityFilter
+from pose2drone.control.kalman import KinematicFilter
 from pose2drone.types import Setpoint
 
 
@@ -19,7 +19,7 @@ class SetpointSmoother:
     def __init__(self, config: SmootherConfig) -> None:
         q, r = config.setpoint_process_noise, config.setpoint_measurement_noise
         self._yaw_scale = 100.0  # deg/s against m/s: one set of noise figures serves all axes
-        self._filter = ConstantVelocityFilter((q,) * 4, (r,) * 4)
+        self._filter = KinematicFilter((q,) * 4, (r,) * 4)
         self._t: float | None = None
 
     def reset(self) -> None:
@@ -57,9 +57,9 @@ class MeasurementFilter:
 
     def __init__(self, config: SmootherConfig) -> None:
         c = config
-        self._head = ConstantVelocityFilter((c.head_process_noise,) * 2, (c.head_measurement_noise,) * 2,
+        self._head = KinematicFilter((c.head_process_noise,) * 2, (c.head_measurement_noise,) * 2,
                                             gate_sigmas=c.gate_sigmas)
-        self._distance = ConstantVelocityFilter((c.distance_process_noise,), (c.distance_measurement_noise,),
+        self._distance = KinematicFilter((c.distance_process_noise,), (c.distance_measurement_noise,),
                                                 gate_sigmas=c.gate_sigmas)
         self._t: float | None = None  # capture time of the newest reading
 
@@ -68,16 +68,16 @@ class MeasurementFilter:
         self._distance.reset()
         self._t = None
 
-    def update(self, offset_x: float, offset_y: float, distance_cm: float | None, t: float) -> None:
+    def update(self, offset_x: float, offset_y: float, distance_cm: float | None, t: float) -> bool:
+        """Fold in one frame's reading; True where its distance was taken (not an outlier)."""
         if self._t is not None:
             if t <= self._t:
-                return  # not newer than what the filters hold
+                return False  # not newer than what the filters hold
             self._head.predict(t - self._t)
             self._distance.predict(t - self._t)
         self._t = t
         self._head.update(np.array([offset_x, offset_y]))
-        if distance_cm is not None:
-            self._distance.update(np.array([distance_cm]))
+        return distance_cm is not None and self._distance.update(np.array([distance_cm]))
 
     def estimate(self, t: float) -> FollowEstimate | None:
         """The filtered values extrapolated to t; None before any reading."""

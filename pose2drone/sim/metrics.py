@@ -11,7 +11,8 @@ import numpy as np
 from pose2drone.sim.closed_loop import Trace
 from pose2drone.sim.script import Cue
 
-# Steady state leaves out this long after each maneuver and after the person starts or stops moving.
+# Steady state leaves out this long after each maneuver (the issue's definition; a walk's start
+# and stop count as steady: the follower has to keep up with them).
 SETTLE_AFTER_S = 3.0
 # An executed gesture matches a cue when it starts within the cue's hold or this soon after it.
 MATCH_SLACK_S = 1.0
@@ -24,15 +25,13 @@ class GestureTally:
     false_maneuvers: int  # acted on without a cue, or a cue acted on again
 
 
-def steady_mask(trace: Trace, follow_from_s: float, motion_changes: list[float]) -> np.ndarray:
-    """Following (after follow_from_s), no maneuver now or in the last SETTLE_AFTER_S, and the
-    person not started or stopped moving in the last SETTLE_AFTER_S."""
+def steady_mask(trace: Trace, follow_from_s: float) -> np.ndarray:
+    """Following (after follow_from_s), no maneuver now or in the last SETTLE_AFTER_S."""
     t = trace.column("t")
     busy = np.array([s.maneuver is not None for s in trace.samples])
     mask = (t >= follow_from_s) & ~busy & np.array([s.mode.follows for s in trace.samples])
-    ends = [t[i] for i in range(1, len(t)) if busy[i - 1] and not busy[i]]
-    for event in ends + motion_changes:
-        mask &= ~((t >= event) & (t < event + SETTLE_AFTER_S))
+    for end in (t[i] for i in range(1, len(t)) if busy[i - 1] and not busy[i]):
+        mask &= ~((t >= end) & (t < end + SETTLE_AFTER_S))
     return mask
 
 

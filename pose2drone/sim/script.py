@@ -20,8 +20,9 @@ from pose2drone.sim.posture import Posture, blend
 
 # One walking cycle (two steps) covers this many metres.
 STRIDE_M = 1.4
-# A walker reaches their speed (and stops) over this long.
-WALK_RAMP_S = 0.6
+# How briskly a walker gets going and stops (m/s²): a person reaches walking pace over a step or
+# two, not at once.
+WALK_ACCEL_MPS2 = 0.6
 # Arms go into and out of a gesture over this long.
 GESTURE_BLEND_S = 0.25
 # The scripted user performs gestures cleanly: less variation than the gestures test set.
@@ -35,8 +36,21 @@ class Stand:
 
 @dataclass(frozen=True)
 class Walk:
+    """Straight ahead over exactly distance_m: speeding up at accel_mps2 to speed_mps, then
+    slowing down at the same rate (a walk too short to reach the speed peaks lower)."""
+
     distance_m: float
     speed_mps: float = 0.5
+    accel_mps2: float = WALK_ACCEL_MPS2
+
+    @property
+    def peak_mps(self) -> float:
+        return min(self.speed_mps, math.sqrt(self.distance_m * self.accel_mps2))
+
+    @property
+    def duration_s(self) -> float:
+        v = self.peak_mps
+        return self.distance_m / v + v / self.accel_mps2
 
 
 @dataclass(frozen=True)
@@ -84,16 +98,16 @@ class PersonPose:
 
 
 def _walked_m(step: Walk, elapsed: float) -> float:
-    """Distance covered with linear speed ramps of WALK_RAMP_S at both ends."""
-    v, r = step.speed_mps, WALK_RAMP_S
-    total = step.distance_m / v + r
+    """Distance covered: a trapezoidal speed profile, ramps at both ends."""
+    v, a, total = step.peak_mps, step.accel_mps2, step.duration_s
+    ramp = v / a
     t = min(max(elapsed, 0.0), total)
-    if t < r:
-        return v * t * t / (2 * r)
-    if t > total - r:
+    if t < ramp:
+        return a * t * t / 2
+    if t > total - ramp:
         left = total - t
-        return step.distance_m - v * left * left / (2 * r)
-    return v * (t - r / 2)
+        return step.distance_m - a * left * left / 2
+    return v * (t - ramp / 2)
 
 
 def _advance(start: Placement, step: Step, elapsed: float) -> Placement:
@@ -109,7 +123,7 @@ def _advance(start: Placement, step: Step, elapsed: float) -> Placement:
 
 def _duration(step: Step) -> float:
     if isinstance(step, Walk):
-        return step.distance_m / step.speed_mps + WALK_RAMP_S
+        return step.duration_s
     if isinstance(step, Turn):
         return abs(step.by_deg) / step.rate_dps
     if isinstance(step, Gesture):
@@ -140,12 +154,6 @@ class PersonScript:
     def cues(self) -> list[Cue]:
         return [Cue(s.step.name, s.t0 + GESTURE_BLEND_S, s.t0 + GESTURE_BLEND_S + s.step.hold_s)
                 for s in self._segments if isinstance(s.step, Gesture)]
-
-    @property
-    def motion_changes(self) -> list[float]:
-        """When the person starts or stops walking or turning: the transients a follower lags."""
-        moving = [s for s in self._segments if isinstance(s.step, (Walk, Turn))]
-        return sorted({t for s in moving for t in (s.t0, s.t1)})
 
     def at(self, t: float) -> PersonPose:
         if not self._segments or t >= self.duration_s:
