@@ -466,6 +466,36 @@ class SimConfig:
 
 
 @dataclass(frozen=True)
+class AppConfig:
+    """`pose2drone fly` (pose2drone/app/): the threads, the HUD, photos and the flight log."""
+
+    control_hz: float = 30.0
+    # Loopback by default: the HUD is a control surface. Another address needs --hud-host and a token.
+    hud_host: str = "127.0.0.1"
+    hud_port: int = 8765
+    hud_jpeg_quality: int = 75
+    # Flight logs and photos go here, one folder per run.
+    out_dir: str = "flights"
+    # A fault (Ctrl-C, a crashed worker, a lost source): hover this long, then land ("land") or
+    # keep hovering until the operator acts ("hold").
+    on_fault: str = "land"
+    fault_hold_s: float = 1.0
+    # The flight log is flushed to disk at least this often: a crash loses at most this much.
+    log_flush_s: float = 0.5
+    # The camera's pitch (degrees, down negative) for the distance fusion with the drone's height;
+    # unset, the distance comes from the image alone.
+    camera_pitch_deg: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.on_fault not in ("land", "hold"):
+            raise ConfigError(f"app.on_fault: expected 'land' or 'hold', got {self.on_fault!r}")
+        if self.control_hz <= 0 or self.log_flush_s <= 0 or self.fault_hold_s < 0:
+            raise ConfigError("app: control_hz and log_flush_s must be positive, fault_hold_s not negative")
+        if not 1 <= self.hud_jpeg_quality <= 100:
+            raise ConfigError("app.hud_jpeg_quality: expected 1..100")
+
+
+@dataclass(frozen=True)
 class Config:
     pose: PoseConfig = field(default_factory=PoseConfig)
     view: ViewConfig = field(default_factory=ViewConfig)
@@ -481,6 +511,7 @@ class Config:
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     distance: DistanceConfig = field(default_factory=DistanceConfig)
+    app: AppConfig = field(default_factory=AppConfig)
 
 
 def overlay(base: Any, data: dict[str, Any], where: str = "") -> Any:
@@ -529,13 +560,20 @@ def load_config(path: str | Path | None = None) -> Config:
     """The defaults, overlaid with a TOML file when one is given."""
     if path is None:
         return Config()
+    return overlay(Config(), read_config_file(path), "")
+
+
+def read_config_file(path: str | Path) -> dict[str, Any]:
+    """The file's tables as written, before they meet the defaults."""
     try:
-        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+        return tomllib.loads(Path(path).read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise ConfigError(f"config file not found: {path}") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+    except OSError as exc:  # a folder, no permission, ...
+        raise ConfigError(f"{path}: cannot read ({exc.strerror})") from None
+    # RecursionError: arrays or inline tables nested too deep for the parser.
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError, RecursionError) as exc:
         raise ConfigError(f"{path}: not valid TOML ({exc})") from None
-    return overlay(Config(), data, "")
 
 
 def config_as_dict(config: Any) -> dict[str, Any]:

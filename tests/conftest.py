@@ -32,3 +32,16 @@ def pose_estimator_factory():
         return PoseEstimator(PoseConfig(**overrides))
 
     return make
+
+
+@pytest.fixture(scope="session")
+def registered_user(tmp_path_factory) -> tuple[str, Path]:
+    """The person of the gesture photos registered from the three `Up` photos: (name, templates file).
+    Tests that fly point POSE2DRONE_USERS at the file."""
+    from pose2drone.cli import main
+
+    path = tmp_path_factory.mktemp("users") / "users.json"
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("POSE2DRONE_USERS", str(path))
+        assert main(["register", "gesturer", "--images", str(DATA / "gestures" / "video")]) == 0
+    return "gesturer", path

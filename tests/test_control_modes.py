@@ -28,9 +28,17 @@ def test_toggle_transitions(start: Mode, key: Key, end: Mode) -> None:
     assert result.command is None and not result.took_over
 
 
-def test_the_papers_keys() -> None:
+def test_the_papers_keys_and_the_photo_key() -> None:
     assert {k.value for k in Key} == {"t", "l", "space", "up", "down", "left", "right", "w", "s", "a", "d", "1",
-                                      "2", "esc"}
+                                      "2", "esc", "p"}
+
+
+@pytest.mark.parametrize("start", list(Mode))
+def test_the_photo_key_keeps_the_mode_and_moves_nothing(start: Mode) -> None:
+    machine = ModeMachine(CONFIG, start)
+    result = machine.press(Key.PHOTO, 1.0)
+    assert result.mode is start and not result.took_over and result.command is Command.PHOTO
+    assert machine.manual_setpoint(1.1).is_zero
 
 
 @pytest.mark.parametrize("start", list(Mode))

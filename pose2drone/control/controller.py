@@ -15,7 +15,7 @@ from pose2drone.control.safety import Action, SafetySupervisor, Situation
 from pose2drone.control.smoother import MeasurementFilter, SetpointSmoother
 from pose2drone.control.user_speed import UserSpeedEstimator
 from pose2drone.gestures.table import GestureTable
-from pose2drone.types import GestureEvent, Setpoint, Telemetry
+from pose2drone.types import Box, GestureEvent, Setpoint, Telemetry
 
 
 @dataclass(frozen=True)
@@ -34,10 +34,17 @@ class Observation:
     def sees_user(self) -> bool:
         return self.offset_x is not None and self.offset_y is not None
 
+    @classmethod
+    def of_user(cls, t: float, head: Box, width: int, height: int, distance_cm: float | None,
+                gesture: GestureEvent | None) -> Observation:
+        cx, cy = head.center
+        return cls(t, cx / width - 0.5, cy / height - 0.5, distance_cm, gesture)
+
 
 @dataclass(frozen=True)
 class ControlOutput:
     setpoint: Setpoint  # what goes to the backend, after the supervisor
+    requested: Setpoint  # the smoothed setpoint before the supervisor, for the log and the HUD
     mode: Mode
     action: Action
     reason: str = ""
@@ -69,16 +76,17 @@ class Controller:
     def step(self, t: float, observation: Observation | None, keys: Sequence[Key], telemetry: Telemetry) -> ControlOutput:
         dt = 0.0 if self._t is None else max(0.0, t - self._t)
         self._t = t
-        command = self._keys(keys, t)
+        command, photo_key = self._keys(keys, t)
         started, photo = None, False
         if observation is not None and (self._perception_t is None or observation.t > self._perception_t):
             started, photo = self._observe(observation)
+        photo = photo or photo_key
         if not telemetry.in_air:
             self.smoother.reset()
             self.follower.forget()
             self.maneuver = None
-        raw = self._raw_setpoint(t, dt)
-        decision = self.supervisor.decide(self.smoother.smooth(raw), Situation(
+        requested = self.smoother.smooth(self._raw_setpoint(t, dt))
+        decision = self.supervisor.decide(requested, Situation(
             t, telemetry, self.modes.mode.autonomous, self._perception_t,
             self._user_t if self._user_t is not None else self._engaged_t))
         self.follower.note_own_yaw(decision.setpoint.yaw_rate_dps, dt)
@@ -87,11 +95,13 @@ class Controller:
             command = Command.LAND
         if command in (Command.LAND, Command.QUIT):
             self._land_sent = True
-        return ControlOutput(decision.setpoint, self.modes.mode, decision.action, decision.reason, command,
+        return ControlOutput(decision.setpoint, requested, self.modes.mode, decision.action, decision.reason, command,
                              started, photo, self.maneuver.name if self.maneuver else None)
 
-    def _keys(self, keys: Sequence[Key], t: float) -> Command | None:
-        command = None
+    def _keys(self, keys: Sequence[Key], t: float) -> tuple[Command | None, bool]:
+        """The command to carry out (emergency wins over any other pressed with it) and whether a
+        photo was asked for."""
+        command, photo = None, False
         for key in keys:
             was_autonomous = self.modes.mode.autonomous
             result = self.modes.press(key, t)
@@ -105,9 +115,11 @@ class Controller:
             elif result.command is Command.TAKEOFF:
                 self.supervisor.landed()
                 self._land_sent = False
-            if result.command is not None and command is not Command.EMERGENCY:
+            if result.command is Command.PHOTO:
+                photo = True
+            elif result.command is not None and command is not Command.EMERGENCY:
                 command = result.command
-        return command
+        return command, photo
 
     def _observe(self, obs: Observation) -> tuple[str | None, bool]:
         self._perception_t = obs.t

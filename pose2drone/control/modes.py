@@ -44,6 +44,7 @@ class Key(enum.Enum):
     YAW_RIGHT = "d"
     TOGGLE_FOLLOW = "1"
     TOGGLE_GESTURE = "2"
+    PHOTO = "p"
     QUIT = "esc"
 
 
@@ -53,6 +54,7 @@ class Command(enum.Enum):
     TAKEOFF = "takeoff"
     LAND = "land"
     EMERGENCY = "emergency"
+    PHOTO = "photo"  # the app saves the current frame; nothing moves
     QUIT = "quit"
 
 
@@ -64,7 +66,7 @@ MOTION_KEYS = {
     Key.YAW_LEFT: (0, 0, 0, -1), Key.YAW_RIGHT: (0, 0, 0, 1),
 }
 COMMAND_KEYS = {Key.TAKEOFF: Command.TAKEOFF, Key.LAND: Command.LAND, Key.EMERGENCY: Command.EMERGENCY,
-                Key.QUIT: Command.QUIT}
+                Key.PHOTO: Command.PHOTO, Key.QUIT: Command.QUIT}
 # 1 toggles following, 2 toggles gestures; the other flag stays as it was.
 TOGGLES = {
     (Mode.MANUAL, Key.TOGGLE_FOLLOW): Mode.FOLLOW,
@@ -108,7 +110,7 @@ class ModeMachine:
             self.mode = Mode.MANUAL
             return KeyResult(self.mode, took_over=True)
         command = COMMAND_KEYS[key]
-        if command is Command.TAKEOFF:
+        if command in (Command.TAKEOFF, Command.PHOTO):  # neither takes over from autonomy
             return KeyResult(self.mode, command)
         self.mode = Mode.MANUAL
         self._manual = None

@@ -64,19 +64,26 @@ def _arm(value: object, where: str) -> ArmState | None:
         raise ConfigError(f"{where}: unknown arm state {value!r}") from None
 
 
+def _photo_label(item: object, where: str) -> PhotoLabel:
+    """One item; any other shape than labels.json's is a ConfigError naming the item."""
+    if not isinstance(item, dict) or not isinstance(item.get("image"), str):
+        raise ConfigError(f"{where}: an item without an image name")
+    where = f"{where}: {item['image']}"
+    expected, partial = item.get("expected_gesture", "ambiguous"), item.get("partial", False)
+    arms = item.get("right_arm"), item.get("left_arm")
+    if not (isinstance(expected, str) and isinstance(partial, bool)
+            and all(arm is None or isinstance(arm, str) for arm in arms)):
+        raise ConfigError(f"{where}: expected_gesture and the arms must be text, partial true or false")
+    return PhotoLabel(item["image"], expected, _arm(arms[0], where), _arm(arms[1], where), partial)
+
+
 def read_photo_labels(root: Path) -> list[PhotoLabel]:
     path = Path(root) / "labels.json"
     try:
-        items = json.loads(path.read_text(encoding="utf-8"))["items"]
-    except (OSError, ValueError, KeyError, TypeError) as exc:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError) as exc:  # RecursionError: nesting too deep
         raise ConfigError(f"{path}: no readable labels ({exc})") from None
-    return [
-        PhotoLabel(
-            image=str(item["image"]),
-            expected_gesture=str(item.get("expected_gesture", "ambiguous")),
-            right_arm=_arm(item.get("right_arm"), f"{path}: {item['image']}"),
-            left_arm=_arm(item.get("left_arm"), f"{path}: {item['image']}"),
-            partial=bool(item.get("partial", False)),
-        )
-        for item in items
-    ]
+    items = data.get("items") if isinstance(data, dict) else None
+    if not isinstance(items, list):
+        raise ConfigError(f"{path}: no readable labels (expected an object with an \"items\" list)")
+    return [_photo_label(item, str(path)) for item in items]

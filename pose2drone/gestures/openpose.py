@@ -21,7 +21,7 @@ def skeleton_from_keypoints(values: list[float]) -> Skeleton | None:
     """A flat [x, y, c, ...] list of 18 or 25 points; None for any other length or non-numbers."""
     try:
         points = np.asarray(values, dtype=np.float64).reshape(-1, 3)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an integer beyond any float
         return None
     order = LAYOUTS.get(len(points)) if points.size == len(values) else None
     if order is None:
@@ -48,7 +48,7 @@ def read_openpose_file(path: Path) -> list[Skeleton]:
     """An unreadable or malformed file gives no one, with a warning."""
     try:
         data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:  # nesting too deep
         log.warning("%s: not an OpenPose JSON file (%s)", path, exc)
         return []
     return skeletons_from_openpose(data)

@@ -90,8 +90,7 @@ class SimPerception:
         gesture = self._gestures.update(user, view, t, frame.index)
         if user is None:
             return Perceived(Observation(t, gesture=gesture), None, view, gesture)
-        cx, cy = user.head_box.center
         k = camera.intrinsics
         distance = self._distance.distance_cm(user, view, camera, true_cm)
-        observation = Observation(t, cx / k.width - 0.5, cy / k.height - 0.5, distance, gesture)
+        observation = Observation.of_user(t, user.head_box, k.width, k.height, distance, gesture)
         return Perceived(observation, user, view, gesture)

@@ -50,6 +50,8 @@ class FrameSource(ABC):
     live: bool = False
     # Frames are unrelated photos, so a consumer must not track people from one to the next.
     independent_frames: bool = False
+    # A recording played back as a live camera: its end is the end of a flight, not a fault.
+    recording: bool = False
 
     @abstractmethod
     def read(self, timeout: float = DEFAULT_READ_TIMEOUT_S) -> Frame | None:

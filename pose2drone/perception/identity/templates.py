@@ -82,7 +82,7 @@ def _parse(data: object, path: Path) -> Templates:
         try:
             array = np.asarray(entry["templates"], dtype=np.float64)
             height = entry.get("height_cm")
-        except (TypeError, ValueError, KeyError, AttributeError):
+        except (TypeError, ValueError, OverflowError, KeyError, AttributeError):
             array, height = np.empty(0), None
         if array.ndim != 2 or array.shape[1:] != (EMBEDDING_SIZE,) or len(array) == 0 or not np.isfinite(array).all():
             raise TemplateError(f"{path}: user {name!r} has no valid {EMBEDDING_SIZE}-d templates; {fix}")
@@ -98,14 +98,12 @@ def load_templates(path: Path | None = None) -> Templates:
     """The registered users; none when the file does not exist yet."""
     path = path or templates_path()
     try:
-        text = path.read_text(encoding="utf-8")
+        data = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         return Templates()
     except OSError as exc:
         raise TemplateError(f"{path}: cannot read ({exc.strerror})") from None
-    try:
-        data = json.loads(text)
-    except (json.JSONDecodeError, UnicodeDecodeError):
+    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError):  # RecursionError: nesting too deep
         raise TemplateError(f"{path}: corrupt (not JSON); delete or move it and register the users again") from None
     return _parse(data, path)
 

@@ -1,0 +1,404 @@
+"""`pose2drone fly`: the whole house, wired.
+
+Threads: the source's own reader (live sources) or a paced recording; the perception worker on
+the newest frame; the control loop at `app.control_hz` in the calling thread, reading the newest
+perception result (it never waits on the camera); a command runner for the calls that block
+(takeoff, land); the HUD's server. Every tick goes controller → smoother → supervisor → backend,
+and into the flight log with the frames and events.
+
+A fault (Ctrl-C, a crashed worker, a crashed tick, a lost link, a camera gone) stops motion first:
+the vehicle hovers for `app.fault_hold_s`, then lands (`app.on_fault = "land"`) or hovers on until
+the operator lands it ("hold"); run() then returns a non-zero code with the reason. The end of a
+recorded source ends the flight the same way, with code 0.
+
+Headless with the simulator, as the tests and benchmarks run it:
+
+    flight = Flight(load_config(), FlightOptions(backend="sim", source="DIR", out_dir=Path("out"),
+                    takeoff=True, mode=Mode.GESTURE, loops=0, duration_s=10))
+    result = flight.run()        # blocks; flight.hud_url is set once the HUD serves
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import logging
+import secrets
+import statistics
+import threading
+import time
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from bridges.base import Backend, BackendError
+from pose2drone.app.backends import make_backend
+from pose2drone.app.flight_log import FlightLog
+from pose2drone.app.hud.feed import HudFeed
+from pose2drone.app.hud.server import HudServer
+from pose2drone.app.hud_state import hud_state
+from pose2drone.app.keys import KeyInbox
+from pose2drone.app.paced_source import PacedSource
+from pose2drone.app.perception_pipeline import PerceptionPipeline
+from pose2drone.app.photos import save_photo
+from pose2drone.app.records import Event, FrameRecord, TickRecord
+from pose2drone.app.warning_tap import WarningTap
+from pose2drone.app.workers import CommandRunner, PerceptionWorker
+from pose2drone.config import Config, config_as_dict
+from pose2drone.control.controller import Controller, ControlOutput
+from pose2drone.control.modes import Command, Mode
+from pose2drone.control.safety import Action
+from pose2drone.perception.identity.face import FaceEmbedder
+from pose2drone.perception.identity.templates import load_templates
+from pose2drone.types import HOVER, Frame, Telemetry
+from pose2drone.video.factory import make_source
+from pose2drone.video.source import FrameSource
+
+log = logging.getLogger(__name__)
+
+LOOPBACK_HOSTS = frozenset({"127.0.0.1", "localhost", "::1"})
+# How long landing may take before the app gives up waiting and exits anyway.
+LAND_WAIT_S = 30.0
+
+
+@dataclass(frozen=True)
+class FlightOptions:
+    backend: str
+    source: str
+    out_dir: Path
+    connect: str | None = None
+    mode: Mode = Mode.MANUAL
+    takeoff: bool = False  # take off at start (headless runs); otherwise the T key does
+    fps: float = 30.0  # a recorded source is played at this camera rate
+    loops: int = 1  # times a recorded source plays (0: for ever)
+    repeat: int = 1  # frames each image of a recording is shown for
+    hud: bool = True
+    hud_host: str | None = None  # None: config.app.hud_host
+    hud_port: int | None = None
+    duration_s: float | None = None  # end the flight after this long (tests, benchmarks)
+
+
+@dataclass(frozen=True)
+class FlightResult:
+    code: int  # the process's exit code
+    reason: str
+    log_path: Path
+    frames: int
+    ticks: int
+    duration_s: float
+    latency_ms: tuple[float, ...]  # camera to setpoint, per perception result acted on
+
+    def latency_percentile_ms(self, q: float) -> float:
+        if not self.latency_ms:
+            return float("nan")
+        ordered = sorted(self.latency_ms)
+        return ordered[min(len(ordered) - 1, int(q / 100.0 * len(ordered)))]
+
+    @property
+    def latency_median_ms(self) -> float:
+        return statistics.median(self.latency_ms) if self.latency_ms else float("nan")
+
+    @property
+    def fps(self) -> float:
+        return self.frames / self.duration_s if self.duration_s > 0 else 0.0
+
+
+class _Stop(Exception):
+    """Ends the control loop: why, and the exit code."""
+
+    def __init__(self, reason: str, code: int, urgent: bool = False) -> None:
+        super().__init__(reason)
+        self.reason, self.code, self.urgent = reason, code, urgent
+
+
+def open_source(options: FlightOptions, config: Config) -> FrameSource:
+    """Live sources as they are; a recording paced as a camera at options.fps."""
+    source = make_source(options.source, config)
+    if source.live:
+        return source
+    source.close()
+    return PacedSource(lambda: make_source(options.source, config), options.fps, options.loops, options.repeat)
+
+
+def default_pipeline(config: Config) -> Callable[[Frame, Telemetry | None], FrameRecord]:
+    templates = load_templates()
+    embedder = FaceEmbedder() if templates.names else None
+    return PerceptionPipeline(config, templates, embedder).process
+
+
+class Flight:
+    def __init__(self, config: Config, options: FlightOptions, *, backend: Backend | None = None,
+                 source: FrameSource | None = None,
+                 process: Callable[[Frame, Telemetry | None], FrameRecord] | None = None) -> None:
+        self.config = config
+        self.options = options
+        self.clock = time.monotonic
+        self.out_dir = options.out_dir
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.backend = backend or make_backend(options.backend, config, options.connect)
+        self.source = source or open_source(options, config)
+        self.controller = Controller(config, mode=options.mode)
+        self.keys = KeyInbox(self._emergency_now)
+        self.log = FlightLog(self.out_dir / "flight.mcap", config, self._meta())
+        self.warnings = WarningTap(self._on_warning)
+        self.runner = CommandRunner(self._on_command_error)
+        self._telemetry: Telemetry | None = None
+        self.worker = PerceptionWorker(self.source, process or default_pipeline(config),
+                                       lambda: self._telemetry, self._on_perceived)
+        self.feed: HudFeed | None = None
+        self.server: HudServer | None = None
+        self.hud_url: str | None = None
+        self._interrupts = 0
+        self._last: ControlOutput | None = None
+        self._last_obs_t: float | None = None
+        self._last_gesture: dict | None = None
+        self._photo: dict | None = None
+        self._fault: str | None = None
+        self._latencies: deque[float] = deque(maxlen=100_000)
+        self._frame_times: deque[float] = deque(maxlen=60)
+        self._recent_warnings: deque[str] = deque(maxlen=8)
+        self._ticks = 0
+        self._quit = False
+        self._announce: Callable[[str], None] | None = None
+
+    def _meta(self) -> dict[str, str]:
+        o = self.options
+        return {"backend": o.backend, "source": o.source, "mode": o.mode.value,
+                "config": json.dumps(config_as_dict(self.config))}
+
+    # --- the threads' callbacks ---------------------------------------------------------------
+
+    def press(self, name: str) -> bool:
+        """A key from the HUD (any thread)."""
+        return self.keys.press(name)
+
+    def interrupt(self) -> None:
+        """Ctrl-C: the first stops the flight safely, a second skips the hover before landing."""
+        self._interrupts += 1
+
+    def _emergency_now(self) -> None:
+        try:
+            self.backend.emergency()
+        except BackendError as exc:
+            log.error("emergency: %s", exc)
+        self.log.event(Event(self.clock(), "command", "emergency (key)"))
+
+    def _on_perceived(self, frame: Frame, record: FrameRecord) -> None:
+        self.log.frame(record)
+        self._frame_times.append(record.done_t)
+        if record.gesture is not None:
+            self.log.event(Event(record.t, "gesture", f"recognised {record.gesture}", {"name": record.gesture}))
+        if self.feed is not None:
+            self.feed.offer(frame.image, record)
+
+    def _on_warning(self, text: str) -> None:
+        self._recent_warnings.append(text)
+        self.log.event(Event(self.clock(), "warning", text))
+
+    def _on_command_error(self, text: str) -> None:
+        log.warning("%s", text)
+
+    # --- running ------------------------------------------------------------------------------
+
+    def run(self, announce: Callable[[str], None] | None = None) -> FlightResult:
+        """Blocks until the flight ends; announce(url) once the HUD serves (the token is in the URL)."""
+        self._announce = announce
+        started = self.clock()
+        self.log.event(Event(started, "start", f"fly --backend {self.options.backend} --source {self.options.source}"))
+        reason, code = "ended", 0
+        try:
+            self._start()
+            self._fly(started)
+        except _Stop as stop:
+            reason, code = stop.reason, stop.code
+            self._stop_safely(stop)
+        except Exception as exc:  # noqa: BLE001 - a crash in the loop itself: stop motion, then report
+            log.exception("control loop crashed")
+            reason, code = f"control loop crashed: {type(exc).__name__}: {exc}", 1
+            self._stop_safely(_Stop(reason, code))
+        finally:
+            self._shutdown()
+        self.log.event(Event(self.clock(), "stop", reason, {"code": code}))
+        self.log.close()
+        return FlightResult(code, reason, self.log.path, self.worker.frames, self._ticks, self.clock() - started,
+                            tuple(self._latencies))
+
+    def _start(self) -> None:
+        self.warnings.attach()
+        self.runner.start()
+        try:
+            self.backend.connect()
+        except BackendError as exc:
+            raise _Stop(f"cannot connect to the {self.options.backend} vehicle: {exc}", 1) from None
+        self._telemetry = self.backend.telemetry()
+        if self.options.hud:
+            self._start_hud()
+        self.worker.start()
+        if self.options.takeoff:
+            self.runner.submit("takeoff", self.backend.takeoff)
+
+    def _start_hud(self) -> None:
+        app = self.config.app
+        host = self.options.hud_host or app.hud_host
+        port = app.hud_port if self.options.hud_port is None else self.options.hud_port
+        token = None if host in LOOPBACK_HOSTS else secrets.token_urlsafe(18)
+        self.feed = HudFeed(app.hud_jpeg_quality)
+        self.server = HudServer(host, port, self.feed, self.press, token)
+        self.server.start()
+        self.hud_url = self.server.url
+        if self._announce is not None:
+            self._announce(self.hud_url)
+
+    def _fly(self, started: float) -> None:
+        period = 1.0 / self.config.app.control_hz
+        next_tick = self.clock()
+        while True:
+            self._check_faults(started)
+            self._tick()
+            next_tick += period
+            wait = next_tick - self.clock()
+            if wait > 0:
+                time.sleep(wait)
+            else:
+                next_tick = self.clock()  # late (a loaded machine): tick now, do not burst to catch up
+
+    def _check_faults(self, started: float) -> None:
+        if self._interrupts:
+            raise _Stop("interrupted (Ctrl-C)", 130, urgent=self._interrupts > 1)
+        if self.worker.failure:
+            raise _Stop(self.worker.failure, 1)
+        if self._quit and not self._airborne():
+            raise _Stop("quit (Esc)", 0)
+        if self.worker.source_ended and not self.worker.is_alive():
+            if self.source.recording:
+                raise _Stop("the recording ended", 0)
+            raise _Stop(f"the camera stopped: {self.source.stats().failure or 'no more frames'}", 1)
+        if self.options.duration_s is not None and self.clock() - started >= self.options.duration_s:
+            raise _Stop(f"duration of {self.options.duration_s:g} s reached", 0)
+
+    def _airborne(self) -> bool:
+        return self._telemetry is not None and (self._telemetry.in_air or self._telemetry.armed)
+
+    def _tick(self) -> None:
+        now = self.clock()
+        keys = self.keys.drain()
+        newest = self.worker.newest()
+        observation = newest[1].observation if newest is not None else None
+        telemetry = self._telemetry = self.backend.telemetry()
+        out = self.controller.step(now, observation, keys, telemetry)
+        self._carry_out(out, newest[0] if newest is not None else None, now)
+        try:
+            self.backend.send(out.setpoint)
+        except BackendError as exc:
+            raise _Stop(f"the vehicle link failed: {exc}", 1) from None
+        if observation is not None and observation.t != self._last_obs_t:
+            self._last_obs_t = observation.t
+            self._latencies.append((self.clock() - observation.t) * 1000.0)
+        self._note_changes(out, now)
+        self.log.tick(TickRecord(now, observation, tuple(k.value for k in keys), telemetry, out))
+        self.log.flush_if_due()
+        self._ticks += 1
+        if self.feed is not None:
+            self.feed.set_state(self._hud_state(out, telemetry, newest[1] if newest is not None else None))
+
+    def _carry_out(self, out: ControlOutput, frame: Frame | None, now: float) -> None:
+        command = out.command
+        if command is Command.EMERGENCY:
+            self.backend.emergency()  # the HUD key already sent it; the supervisor's own goes here
+        elif command is Command.TAKEOFF:
+            self.runner.submit("takeoff", self.backend.takeoff)
+        elif command in (Command.LAND, Command.QUIT):
+            self.runner.submit("land", self.backend.land)
+            self._quit = self._quit or command is Command.QUIT
+        if command is not None:
+            self.log.event(Event(now, "command", command.value, {"reason": out.reason}))
+        if out.photo and frame is not None:
+            path = save_photo(self.out_dir, frame.image)
+            if path is not None:
+                self._photo = {"path": str(path), "t": now}
+                self.log.event(Event(now, "photo", str(path), {"frame": frame.index}))
+
+    def _note_changes(self, out: ControlOutput, now: float) -> None:
+        last = self._last
+        if last is None or last.mode is not out.mode:
+            self.log.event(Event(now, "mode", out.mode.value))
+        if out.started is not None:
+            self._last_gesture = {"name": out.started, "t": now}
+            self.log.event(Event(now, "maneuver", f"{out.started} started", {"gesture": out.started}))
+        if last is not None and last.action is not out.action and out.action is not Action.FLY:
+            self.log.event(Event(now, "warning", f"supervisor: {out.action.value} ({out.reason})"))
+        self._last = out
+
+    def _hud_state(self, out: ControlOutput, telemetry: Telemetry, record: FrameRecord | None) -> dict:
+        times = self._frame_times
+        fps = (len(times) - 1) / (times[-1] - times[0]) if len(times) > 1 and times[-1] > times[0] else 0.0
+        return hud_state(out, telemetry, record, backend=self.options.backend, fps=fps,
+                         latency_ms=self._latencies[-1] if self._latencies else None,
+                         last_gesture=self._last_gesture, warnings=list(self._recent_warnings),
+                         photo=self._photo, fault=self._fault)
+
+    # --- stopping -----------------------------------------------------------------------------
+
+    def _stop_safely(self, stop: _Stop) -> None:
+        """Hover, then land (or hover on, as configured), whatever stopped the flight."""
+        self._fault = None if stop.code == 0 else stop.reason
+        now = self.clock()
+        self.log.event(Event(now, "fault" if stop.code else "stop", stop.reason, {"code": stop.code}))
+        if stop.code:
+            log.error("%s: stopping the vehicle", stop.reason)
+        self.log.event(Event(now, "command", "hold", {"reason": stop.reason}))
+        self._hover(0.0 if stop.urgent else self.config.app.fault_hold_s)
+        if self.config.app.on_fault == "hold" and stop.code:
+            self._hover_until_operator_lands()
+            return
+        if self._airborne():
+            self.log.event(Event(self.clock(), "command", "land", {"reason": stop.reason}))
+            self.runner.submit("land", self.backend.land)
+            self._hover_while(lambda: not self.runner.wait_idle(0.0) or self._airborne(), LAND_WAIT_S)
+
+    def _hover(self, seconds: float) -> None:
+        self._hover_while(lambda: True, seconds)
+
+    def _hover_until_operator_lands(self) -> None:
+        log.error("holding position: land with L or Space on the HUD")
+        self._hover_while(lambda: not self._quit and self._airborne(), float("inf"), operator=True)
+
+    def _hover_while(self, keep_going: Callable[[], bool], limit_s: float, operator: bool = False) -> None:
+        """Send zero setpoints at the control rate while keep_going() and within limit_s; the HUD
+        keeps its state and (with operator) the keys land or stop the motors."""
+        period = 1.0 / self.config.app.control_hz
+        end = self.clock() + limit_s
+        while self.clock() < end and keep_going():
+            try:
+                self.backend.hold()
+                self._telemetry = self.backend.telemetry()
+            except BackendError as exc:
+                log.error("while stopping: %s", exc)
+                return
+            if operator:
+                self._operator_keys()
+            self.log.flush_if_due()
+            if self.feed is not None and self._last is not None:
+                self.feed.set_state(self._hud_state(dataclasses.replace(self._last, setpoint=HOVER),
+                                                    self._telemetry, None))
+            time.sleep(period)
+
+    def _operator_keys(self) -> None:
+        for key in self.keys.drain():
+            if key.value in ("l", "esc"):
+                self.runner.submit("land", self.backend.land)
+                self._quit = True
+
+    def _shutdown(self) -> None:
+        self.worker.stop()
+        self.runner.stop(timeout=1.0)
+        if self.server is not None:
+            self.server.close()
+        if self.feed is not None:
+            self.feed.close()
+        try:
+            self.backend.close()
+        except BackendError as exc:
+            log.error("closing the vehicle link: %s", exc)
+        self.warnings.detach()

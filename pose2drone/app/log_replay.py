@@ -1,0 +1,76 @@
+"""Runs a logged flight's controller again (`pose2drone replay`): the same config, initial mode
+and per-tick inputs must give bit for bit the setpoints the log holds."""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+from typing import Any
+
+from pose2drone.app.log_reader import LogError, LoggedFlight
+from pose2drone.app.records import observation_from_json, setpoint_json, telemetry_from_json
+from pose2drone.control.controller import Controller
+from pose2drone.control.modes import Key, Mode
+
+SETPOINT_FIELDS = (("requested", "requested"), ("sent", "setpoint"))  # the log's name, ControlOutput's
+
+
+@dataclass(frozen=True)
+class Mismatch:
+    tick: int  # index into the log's ticks
+    t: float
+    setpoint: str  # "requested" or "sent"
+    axis: str
+    logged: float | None
+    replayed: float | None
+
+
+@dataclass(frozen=True)
+class ReplayResult:
+    ticks: int
+    mismatches: int  # ticks with any axis that differs
+    first: Mismatch | None
+
+
+def initial_mode(log: LoggedFlight) -> Mode:
+    """The mode the app started the controller in: the meta's `mode`, else that of a first tick
+    that had no key (only keys change the mode)."""
+    if "mode" in log.meta:
+        name = log.meta["mode"]
+    elif log.ticks and not log.ticks[0]["keys"]:
+        name = log.ticks[0]["mode"]
+    else:
+        raise LogError(f"{log.path}: the log does not say which mode the flight started in")
+    try:
+        return Mode(name)
+    except ValueError:
+        raise LogError(f"{log.path}: unknown initial mode {name!r}") from None
+
+
+def same_bits(logged: Any, replayed: float | None) -> bool:
+    if logged is None or replayed is None:
+        return logged is None and replayed is None
+    return struct.pack("<d", float(logged)) == struct.pack("<d", replayed)
+
+
+def replay(log: LoggedFlight) -> ReplayResult:
+    controller = Controller(log.config(), mode=initial_mode(log))
+    mismatches, first = 0, None
+    for index, tick in enumerate(log.ticks):
+        try:
+            output = controller.step(tick["t"], observation_from_json(tick["observation"]),
+                                     [Key(k) for k in tick["keys"]], telemetry_from_json(tick["telemetry"]))
+            found = _differences(index, tick, {name: setpoint_json(getattr(output, attr))
+                                               for name, attr in SETPOINT_FIELDS})
+        except (AttributeError, KeyError, TypeError, ValueError) as exc:
+            raise LogError(f"{log.path}: tick {index} cannot be replayed ({type(exc).__name__}: {exc})") from None
+        if found:
+            mismatches += 1
+            first = first or found[0]
+    return ReplayResult(len(log.ticks), mismatches, first)
+
+
+def _differences(index: int, tick: dict[str, Any], replayed: dict[str, dict[str, float | None]]) -> list[Mismatch]:
+    return [Mismatch(index, tick["t"], name, axis, tick[name].get(axis), value)
+            for name, values in replayed.items() for axis, value in values.items()
+            if not same_bits(tick[name].get(axis), value)]

@@ -1,0 +1,60 @@
+"""One frame through the whole perception stack: pose → the user → view → gesture and distance.
+No threads here (app/workers.py runs it); one FrameRecord out per frame."""
+
+from __future__ import annotations
+
+import math
+import time
+
+from pose2drone.app.records import Distance, Forming, FrameRecord
+from pose2drone.config import Config
+from pose2drone.control.controller import Observation
+from pose2drone.gestures.recognizer import GestureRecognizer
+from pose2drone.perception.distance.estimator import DistanceEstimator
+from pose2drone.perception.identity.face import Embedder
+from pose2drone.perception.identity.templates import Templates
+from pose2drone.perception.identity.tracker import UserTracker
+from pose2drone.perception.pose import PoseEstimator
+from pose2drone.perception.view import ViewEstimator
+from pose2drone.types import Frame, Telemetry, View
+
+
+class PerceptionPipeline:
+    def __init__(self, config: Config, templates: Templates, embedder: Embedder | None,
+                 pose: PoseEstimator | None = None) -> None:
+        self._config = config
+        self.pose = pose or PoseEstimator(config.pose)
+        self.tracker = UserTracker(config.identity, templates, embedder)
+        self.views = ViewEstimator(config.view.gamma)
+        self.gestures = GestureRecognizer(config.gestures)
+        self.distance = DistanceEstimator(config.distance, config.identity.head_box_margin)
+        self._user_height_cm = templates.heights_cm.get(config.identity.user) if config.identity.user else None
+
+    def _camera_height(self, telemetry: Telemetry | None) -> tuple[float | None, float | None]:
+        """The drone's height and the camera's pitch for the distance fusion, when both are known."""
+        pitch = self._config.app.camera_pitch_deg
+        if telemetry is None or pitch is None or not telemetry.in_air or not math.isfinite(telemetry.height_m):
+            return None, None
+        return telemetry.height_m, pitch
+
+    def process(self, frame: Frame, telemetry: Telemetry | None = None) -> FrameRecord:
+        skeletons = self.pose.estimate(frame)
+        user = self.tracker.update(frame, skeletons)
+        view = self.views.estimate(user.skeleton) if user is not None else View.AMBIGUOUS
+        event = self.gestures.update(user, view, frame.t, frame.index)
+        arms, distance = None, None
+        observation = Observation(frame.t, gesture=event)
+        if user is not None:
+            right, left = self.gestures.classifier.arm_states(user.skeleton)
+            arms = (right.value, left.value)
+            height_m, pitch_deg = self._camera_height(telemetry)
+            estimate = self.distance.estimate(user, view, frame.width, self._user_height_cm,
+                                              camera_height_m=height_m, camera_pitch_deg=pitch_deg)
+            if estimate is not None:
+                distance = Distance(estimate.distance_cm, estimate.spread_cm, estimate.method)
+            observation = Observation.of_user(frame.t, user.head_box, frame.width, frame.height,
+                                              None if distance is None else distance.distance_cm, event)
+        progress = self.gestures.progress
+        forming = Forming(progress.name, progress.count, progress.needed) if progress.name else None
+        return FrameRecord(frame.index, frame.t, time.monotonic(), frame.width, frame.height, tuple(skeletons), user,
+                           view.value, arms, forming, None if event is None else event.name, distance, observation)

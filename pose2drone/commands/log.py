@@ -1,0 +1,49 @@
+"""`pose2drone log summary|plot FILE`: the figures and the time series of a recorded flight."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from pose2drone.app.log_reader import LogError, read_log
+from pose2drone.app.log_summary import format_summary, summarize
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("log", help="summarise or plot a flight log (.mcap)")
+    actions = parser.add_subparsers(dest="log_action", required=True)
+
+    summary = actions.add_parser("summary", help="the flight's figures: duration, tracking, gestures, battery, ...")
+    summary.add_argument("file", help="the flight log (.mcap), closed or cut short by a crash")
+    summary.add_argument("--json", action="store_true", help="print one JSON object of the figures")
+    summary.set_defaults(run=run_summary)
+
+    plot = actions.add_parser("plot", help="PNG time series: height, battery, setpoints, distance")
+    plot.add_argument("file", help="the flight log (.mcap)")
+    plot.add_argument("--out", help="folder for the PNGs (default: the log's folder)")
+    plot.set_defaults(run=run_plot)
+
+
+def run_summary(args: argparse.Namespace) -> int:
+    try:
+        figures = summarize(read_log(args.file))
+    except LogError as exc:
+        print(f"pose2drone: {exc}", file=sys.stderr)
+        return 2
+    print(json.dumps(figures) if args.json else format_summary(figures))
+    return 0
+
+
+def run_plot(args: argparse.Namespace) -> int:
+    from pose2drone.app.log_plot import plot_log  # matplotlib only where a plot is asked for
+
+    try:
+        log = read_log(args.file)
+    except LogError as exc:
+        print(f"pose2drone: {exc}", file=sys.stderr)
+        return 2
+    for path in plot_log(log, Path(args.out) if args.out else Path(args.file).parent):
+        print(path)
+    return 0

@@ -1,0 +1,38 @@
+"""`pose2drone replay FILE`: runs the logged flight's controller again on the logged inputs and
+checks that it sends, bit for bit, what the log says it sent."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from pose2drone.app.log_reader import LogError, read_log
+from pose2drone.app.log_replay import replay
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("replay", help="re-run a flight log's controller and compare its setpoints exactly")
+    parser.add_argument("file", help="the flight log (.mcap)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object: ticks, mismatches, first_mismatch")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        result = replay(read_log(args.file))
+    except LogError as exc:
+        print(f"pose2drone: {exc}", file=sys.stderr)
+        return 2
+    first = result.first
+    if args.json:
+        print(json.dumps({"ticks": result.ticks, "mismatches": result.mismatches,
+                          "first_mismatch": None if first is None else vars(first)}))
+    elif result.ticks == 0:
+        print("the log holds no ticks: nothing to replay")
+    elif first is None:
+        print(f"{result.ticks} ticks reproduced exactly")
+    else:
+        print(f"{result.mismatches} of {result.ticks} ticks differ; first: tick {first.tick} (t={first.t!r}) "
+              f"{first.setpoint}.{first.axis} logged {first.logged!r}, replayed {first.replayed!r}")
+    return 0 if result.ticks and first is None else 1
