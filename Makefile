@@ -4,8 +4,10 @@ PY     := $(VENV)/bin/python
 CLI    := $(VENV)/bin/pose2drone
 STAMP  := $(VENV)/.installed
 DATA   ?= ../shared/data
+# make fuzz: how long each atheris harness under fuzz/ runs.
+FUZZ_SECONDS ?= 1800
 
-.PHONY: setup models demo perceive test bench
+.PHONY: setup models demo perceive test bench fuzz
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -33,3 +35,13 @@ test: models
 
 bench: models
 	for script in bench/*.py; do $(PY) $$script || exit 1; done
+
+# Each harness in turn, coverage-guided; its corpus grows run to run, crashes land in fuzz/crashes/.
+fuzz: $(STAMP)
+	$(PY) -c 'import atheris' 2>/dev/null || $(PY) -m pip install -q -e '.[fuzz]'
+	mkdir -p fuzz/crashes
+	status=0; for harness in $(filter-out fuzz/file_input.py,$(wildcard fuzz/*.py)); do \
+		name=$$(basename $$harness .py); mkdir -p fuzz/corpus/$$name; \
+		$(PY) $$harness fuzz/corpus/$$name -max_total_time=$(FUZZ_SECONDS) \
+			-artifact_prefix=fuzz/crashes/$$name- || status=1; \
+	done; exit $$status

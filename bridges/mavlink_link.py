@@ -72,6 +72,7 @@ class MavlinkLink:
         self._latest: dict[str, Any] = {}
         self._acks: dict[int, tuple[int, int]] = {}  # command -> (how many acks so far, last result)
         self._drops: Counter[str] = Counter()
+        self._garbage_raised = False  # whether an unforeseen exception has been logged yet
         self._stop = threading.Event()
         self._threads: list[threading.Thread] = []
         self._boot = time.monotonic()
@@ -121,8 +122,21 @@ class MavlinkLink:
             except mav.MAVError:
                 self._count("bad_data")
                 continue
+            except Exception:  # pymavlink's parser has more ways to fail on garbage than MAVError
+                self._failed_on_garbage()
+                continue
             if msg is not None:
-                self._on_message(msg)
+                try:
+                    self._on_message(msg)
+                except Exception:  # a message our handling did not foresee must not end the reading
+                    self._failed_on_garbage()
+
+    def _failed_on_garbage(self) -> None:
+        """Counts an unforeseen exception as bad data; the first is logged in full, for it may be our bug."""
+        if not self._garbage_raised:
+            self._garbage_raised = True
+            log.exception("mavlink: reading raised on unforeseen input, counted as bad data from now on")
+        self._count("bad_data")
 
     def _on_message(self, msg: Any) -> None:
         kind = msg.get_type()

@@ -20,6 +20,7 @@ COMMAND_MODULES = (
     "pose2drone.commands.sitl_check",
     "pose2drone.commands.demo",
     "pose2drone.commands.eval_gestures",
+    "pose2drone.commands.config_cmd",
     "pose2drone.commands.fly",
     "pose2drone.commands.log",
     "pose2drone.commands.replay",

@@ -469,7 +469,8 @@ class SimConfig:
 class AppConfig:
     """`pose2drone fly` (pose2drone/app/): the threads, the HUD, photos and the flight log."""
 
-    control_hz: float = 30.0
+    # Faster than the camera, so a fresh perception result waits at most 20 ms for its tick.
+    control_hz: float = 50.0
     # Loopback by default: the HUD is a control surface. Another address needs --hud-host and a token.
     hud_host: str = "127.0.0.1"
     hud_port: int = 8765

@@ -50,8 +50,9 @@ def _frame(index: int, t: float, rng: np.random.Generator) -> FrameRecord:
                 IdentityState.MATCHED if index % 3 else IdentityState.TRACKED, 0.9) if seen else None
     observation = Observation(t, 0.05 * math.sin(index / 5), -0.02, distance_cm,
                               GestureEvent(gesture, t) if gesture else None) if seen else Observation(t)
-    return FrameRecord(index, t, t + LATENCY_S, 640, 480, (skeleton,), user, "Front", ("level", "down") if seen else None,
-                       None, gesture, Distance(distance_cm, 15.0, "regression") if seen else None, observation)
+    arms = ("level", "down") if seen else None
+    return FrameRecord(index, t, t + LATENCY_S, 640, 480, (skeleton,), user, "Front", arms, None, gesture,
+                       Distance(distance_cm, 15.0, "regression") if seen else None, observation)
 
 
 def _telemetry(i: int, t: float) -> Telemetry:

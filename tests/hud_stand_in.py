@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import http.client
 import threading
+import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
@@ -25,12 +26,14 @@ def numbered_frame(n: int, width: int = 320, height: int = 240) -> np.ndarray:
 
 @dataclass
 class Presses:
-    """Stands in for the app's press(key): records each key and when it came."""
+    """Stands in for the app's press(key): records each key and when it came (monotonic clock)."""
 
     keys: list[str] = field(default_factory=list)
+    times: list[float] = field(default_factory=list)
     pressed: threading.Event = field(default_factory=threading.Event)
 
     def __call__(self, key: str) -> bool:
+        self.times.append(time.monotonic())
         self.keys.append(key)
         self.pressed.set()
         return True
@@ -42,9 +45,9 @@ class Hud:
     feed: HudFeed
     presses: Presses
 
-    def request(self, method: str, path: str, body: bytes | None = None, headers: dict[str, str] | None = None,
-                host: str = "127.0.0.1") -> tuple[int, bytes]:
-        connection = http.client.HTTPConnection(host, self.server.port, timeout=5)
+    def request(self, method: str, path: str, body: bytes | None = None,
+                headers: dict[str, str] | None = None) -> tuple[int, bytes]:
+        connection = http.client.HTTPConnection("127.0.0.1", self.server.port, timeout=5)
         try:
             connection.request(method, path, body=body, headers=headers or {})
             response = connection.getresponse()

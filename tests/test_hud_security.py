@@ -146,7 +146,8 @@ def test_bad_lengths_are_refused(local):
 
 
 @pytest.mark.parametrize("garbage", [
-    b"\x00\xff\x10garbage\r\n\r\n", b"GET\r\n\r\n", b"GET / HTTP/9.9\r\n\r\n", b"FOO /api/key HTTP/1.1\r\n\r\n",
+    b"\x00\xff\x10garbage\r\n\r\n", b"GET\r\n\r\n", b"GET / HTTP/x\r\n\r\n", b"FOO /api/key HTTP/1.1\r\n\r\n",
+    b"GET /\r\n\r\n", b"POST /api/key\r\n\r\n",
     b"GET /" + b"a" * 70000 + b" HTTP/1.1\r\n\r\n",
     b"GET / HTTP/1.1\r\n" + b"X-A: b\r\n" * 200 + b"\r\n",
     b"GET / HTTP/1.1\r\nX-Long: " + b"a" * 70000 + b"\r\n\r\n",

@@ -163,6 +163,7 @@ def test_a_record_that_cannot_be_drawn_still_shows_the_frame(monkeypatch):
             got = feed.next_jpeg(0, timeout=1.0)
             assert got is not None and brightness(got[1]) == pytest.approx(numbered_frame(5)[:, 200:].mean(), abs=3)
             feed.offer(np.zeros((4, 4), np.float32), None)  # not an image: skipped
+            assert wait_for(lambda: feed.frame_warnings == 2)  # the overlay and the non-image, each counted
             feed.offer(numbered_frame(6), None)
             assert feed.next_jpeg(got[0], timeout=1.0) is not None
     finally:

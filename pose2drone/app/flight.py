@@ -21,10 +21,8 @@ Headless with the simulator, as the tests and benchmarks run it:
 from __future__ import annotations
 
 import dataclasses
-import json
 import logging
 import secrets
-import statistics
 import threading
 import time
 from collections import deque
@@ -45,7 +43,7 @@ from pose2drone.app.photos import save_photo
 from pose2drone.app.records import Event, FrameRecord, TickRecord
 from pose2drone.app.warning_tap import WarningTap
 from pose2drone.app.workers import CommandRunner, PerceptionWorker
-from pose2drone.config import Config, config_as_dict
+from pose2drone.config import Config
 from pose2drone.control.controller import Controller, ControlOutput
 from pose2drone.control.modes import Command, Mode
 from pose2drone.control.safety import Action
@@ -87,21 +85,8 @@ class FlightResult:
     frames: int
     ticks: int
     duration_s: float
-    latency_ms: tuple[float, ...]  # camera to setpoint, per perception result acted on
-
-    def latency_percentile_ms(self, q: float) -> float:
-        if not self.latency_ms:
-            return float("nan")
-        ordered = sorted(self.latency_ms)
-        return ordered[min(len(ordered) - 1, int(q / 100.0 * len(ordered)))]
-
-    @property
-    def latency_median_ms(self) -> float:
-        return statistics.median(self.latency_ms) if self.latency_ms else float("nan")
-
-    @property
-    def fps(self) -> float:
-        return self.frames / self.duration_s if self.duration_s > 0 else 0.0
+    # Camera to setpoint, per perception result acted on: (capture time, milliseconds).
+    latencies: tuple[tuple[float, float], ...]
 
 
 class _Stop(Exception):
@@ -155,7 +140,7 @@ class Flight:
         self._last_gesture: dict | None = None
         self._photo: dict | None = None
         self._fault: str | None = None
-        self._latencies: deque[float] = deque(maxlen=100_000)
+        self._latencies: deque[tuple[float, float]] = deque(maxlen=100_000)
         self._frame_times: deque[float] = deque(maxlen=60)
         self._recent_warnings: deque[str] = deque(maxlen=8)
         self._ticks = 0
@@ -164,8 +149,7 @@ class Flight:
 
     def _meta(self) -> dict[str, str]:
         o = self.options
-        return {"backend": o.backend, "source": o.source, "mode": o.mode.value,
-                "config": json.dumps(config_as_dict(self.config))}
+        return {"backend": o.backend, "source": o.source, "mode": o.mode.value}
 
     # --- the threads' callbacks ---------------------------------------------------------------
 
@@ -294,7 +278,7 @@ class Flight:
             raise _Stop(f"the vehicle link failed: {exc}", 1) from None
         if observation is not None and observation.t != self._last_obs_t:
             self._last_obs_t = observation.t
-            self._latencies.append((self.clock() - observation.t) * 1000.0)
+            self._latencies.append((observation.t, (self.clock() - observation.t) * 1000.0))
         self._note_changes(out, now)
         self.log.tick(TickRecord(now, observation, tuple(k.value for k in keys), telemetry, out))
         self.log.flush_if_due()
@@ -334,7 +318,7 @@ class Flight:
         times = self._frame_times
         fps = (len(times) - 1) / (times[-1] - times[0]) if len(times) > 1 and times[-1] > times[0] else 0.0
         return hud_state(out, telemetry, record, backend=self.options.backend, fps=fps,
-                         latency_ms=self._latencies[-1] if self._latencies else None,
+                         latency_ms=self._latencies[-1][1] if self._latencies else None,
                          last_gesture=self._last_gesture, warnings=list(self._recent_warnings),
                          photo=self._photo, fault=self._fault)
 

@@ -13,6 +13,7 @@ import logging
 import math
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -100,7 +101,7 @@ class FlightLog:
                                                      json.dumps(schema).encode("utf-8"))
             self._channels[topic] = self._writer.register_channel(topic, MessageEncoding.JSON, schema_id)
         config_message = {"version": LOG_VERSION, "config": config_as_dict(config), "meta": dict(meta)}
-        self._add(CONFIG_TOPIC, time.monotonic(), config_message)
+        self._add(CONFIG_TOPIC, time.monotonic(), encode(config_message))
         self._flush(True)
 
     def _message(self, topic: str, t: float, payload: dict[str, Any]) -> None:
@@ -112,8 +113,7 @@ class FlightLog:
         self._add(topic, t, data)
         self._flush(False)
 
-    def _add(self, topic: str, t: float, payload: dict[str, Any] | bytes) -> None:
-        data = payload if isinstance(payload, bytes) else encode(payload)
+    def _add(self, topic: str, t: float, data: bytes) -> None:
         ns = log_time_ns(t)
         self._writer.add_message(self._channels[topic], log_time=ns, data=data, publish_time=ns)
 
@@ -126,7 +126,7 @@ class FlightLog:
         self._writer.finish()
         self._file.close()
 
-    def _guarded(self, write: Any, *args: Any) -> None:
+    def _guarded(self, write: Callable[..., None], *args: Any) -> None:
         """Runs one write under the lock unless the log has stopped; an OSError stops it."""
         if self._failed is not None or self._closed:
             return

@@ -73,7 +73,7 @@ def draw_overlays(image: np.ndarray, record: FrameRecord) -> None:
         skeleton = _drawable(user.skeleton, image)
         _draw_halo(image, skeleton, 6 * scale)
         _draw_head_box(image, user.head_box, 2 * scale)
-        draw_skeleton(image, skeleton, f"{user.name} ({user.state.value}) {record.view}")
+        draw_skeleton(image, skeleton, f"{user.name or 'user'} ({user.state.value}) {record.view}")
 
 
 def _json_safe(value: Any) -> Any:

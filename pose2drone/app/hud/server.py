@@ -58,6 +58,7 @@ class _HttpServer(ThreadingHTTPServer):
         self._lock = threading.Lock()
         self._open: dict[socket.socket, threading.Thread] = {}
         self.streams = 0
+        self.address_family = socket.AF_INET6 if ":" in address[0] else socket.AF_INET  # "::1" too
         super().__init__(address, _Handler)
 
     def server_bind(self) -> None:
@@ -108,6 +109,7 @@ class _HttpServer(ThreadingHTTPServer):
 
 class _Handler(BaseHTTPRequestHandler):
     protocol_version = "HTTP/1.1"  # keep-alive: the page's polls and keys reuse one connection
+    default_request_version = "HTTP/1.0"  # garbage gets a status line too, not a bare HTTP/0.9 body
     timeout = SOCKET_TIMEOUT_S  # a silent client cannot hold a thread forever
     server_version = "pose2drone-hud"
     sys_version = ""
@@ -158,7 +160,7 @@ class _Handler(BaseHTTPRequestHandler):
             return self._refuse(refusal) if refusal else self._stream()
         self._send_error(404, "not found")
 
-    def _post(self, path: str, query: dict[str, list[str]]) -> None:
+    def _post(self, path: str, _query: dict[str, list[str]]) -> None:
         if path not in CONTROL_PATHS:
             return self._send_error(405 if path in PAGES or path.startswith("/api/") else 404, "not here")
         guard = self.server.hud.guard
@@ -273,7 +275,8 @@ class HudServer:
     @property
     def url(self) -> str:
         """Where a browser on this machine finds the page (a wildcard bind is reached via loopback)."""
-        host = "127.0.0.1" if self.host in ("", "0.0.0.0") else self.host
+        host = "127.0.0.1" if self.host in ("", "0.0.0.0", "::") else self.host
+        host = f"[{host}]" if ":" in host else host
         return f"http://{host}:{self.port}/" + ("" if self.token is None else f"?token={quote(self.token)}")
 
     def close(self) -> None:

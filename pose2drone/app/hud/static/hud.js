@@ -92,6 +92,7 @@ function arrow(id, x, y) {
   const line = $(id);
   line.setAttribute("x2", (x * 40).toFixed(1));
   line.setAttribute("y2", (y * 40).toFixed(1));
+  line.style.visibility = Math.hypot(x, y) < 0.01 ? "hidden" : "visible";  // hover: no arrow
 }
 
 function yawArc(rate) {
@@ -117,7 +118,7 @@ function renderSetpoint(sent, requested) {
 function renderFrame(frame, state) {
   const f = frame || {};
   const user = f.user;
-  text("user-name", user ? user.name : "nobody");
+  text("user-name", user ? user.name || "unregistered" : "nobody in view");
   const tag = $("user-state");
   tag.textContent = user ? user.state : "—";
   tag.className = "tag" + (user ? " " + user.state : "");

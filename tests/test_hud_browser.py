@@ -1,0 +1,151 @@
+"""The HUD page in a real browser (Debian's headless Chromium, driven by Playwright): the video
+plays, the paper's keys reach press() in well under 100 ms, and against the real app T takes the
+simulated drone off and Space stops its motors."""
+
+from __future__ import annotations
+
+import os
+import re
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from playwright.sync_api import expect
+
+from hud_stand_in import numbered_frame, serving
+
+CHROMIUM = Path("/usr/bin/chromium")
+PHOTOS = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "gestures" / "video"
+KEY_LATENCY_S = 0.100
+
+pytestmark = pytest.mark.skipif(not CHROMIUM.exists(), reason=f"no browser: {CHROMIUM} is not installed")
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator:
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=str(CHROMIUM), headless=True,
+                                             args=["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"])
+        yield browser
+        browser.close()
+
+
+@pytest.fixture
+def page(browser) -> Iterator:
+    page = browser.new_page(viewport={"width": 1280, "height": 800})
+    yield page
+    page.close()
+
+
+def screenshot_path(tmp_path: Path) -> Path:
+    return Path(os.environ.get("POSE2DRONE_SCREENSHOT") or tmp_path / "hud.png")
+
+
+def wait_until(condition, timeout: float) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(0.01)
+    return False
+
+
+def video_changes(page) -> bool:
+    """The <img> shows frames, and they change. (Polled from here: the page's CSP forbids the
+    eval that page.wait_for_function would need.)"""
+    assert wait_until(lambda: page.evaluate("document.getElementById('video').naturalWidth") > 0, 10.0)
+    first = page.locator("#video").screenshot()
+    page.wait_for_timeout(400)
+    return page.locator("#video").screenshot() != first
+
+
+def test_the_page_plays_the_video_and_sends_keys_at_once(page, tmp_path):
+    with serving() as hud:
+        stop = threading.Event()
+
+        def camera() -> None:  # the app's side: a new frame every 1/30 s
+            n = 0
+            while not stop.is_set():
+                hud.feed.offer(numbered_frame(n, 640, 480), None)
+                n += 1
+                time.sleep(1 / 30)
+
+        feeder = threading.Thread(target=camera, daemon=True)
+        feeder.start()
+        try:
+            hud.feed.set_state({"t": 1.0, "mode": "manual", "action": "hover", "fault": None,
+                                "telemetry": {"battery_pct": 87, "height_m": 0.0, "in_air": False, "armed": False,
+                                              "link_alive": True, "vehicle": "sim"}})
+            page.goto(hud.server.url, wait_until="domcontentloaded")
+            assert video_changes(page)
+            expect(page.locator("#battery")).to_have_text("87 %")
+            for browser_key, key in (("t", "t"), ("Space", "space"), ("ArrowUp", "up"), ("Escape", "esc")):
+                hud.presses.pressed.clear()
+                pressed_at = time.monotonic()
+                page.keyboard.press(browser_key)
+                assert hud.presses.pressed.wait(2.0)
+                assert hud.presses.keys[-1] == key
+                assert hud.presses.times[-1] - pressed_at < KEY_LATENCY_S, browser_key
+            page.click("#emergency")
+            assert wait_until(lambda: hud.presses.keys[-1:] == ["space"] and len(hud.presses.keys) == 5, 2.0)
+            page.screenshot(path=str(tmp_path / "hud_stand_in.png"))
+        finally:
+            stop.set()
+            feeder.join()
+
+
+def test_the_page_shows_a_fault_and_flashes_for_a_photo(page):
+    with serving() as hud:
+        hud.feed.set_state({"t": 1.0, "photo": {"path": "a.jpg", "t": 0.5}, "fault": None})
+        page.goto(hud.server.url, wait_until="domcontentloaded")
+        expect(page.locator("#backend")).to_have_text("—")
+        expect(page.locator("#fault")).to_be_hidden()
+        expect(page.locator("#flash")).not_to_have_class(re.compile(r"\bon\b"))  # an old photo: no flash
+        hud.feed.set_state({"t": 2.0, "photo": {"path": "b.jpg", "t": 2.0}, "fault": "camera lost"})
+        expect(page.locator("#flash")).to_have_class(re.compile(r"\bon\b"))
+        expect(page.locator("#fault")).to_have_text("FAULT: camera lost")
+
+
+def test_the_real_app_takes_off_on_t_and_stops_on_space(page, tmp_path):
+    from pose2drone.app.flight import Flight, FlightOptions
+    from pose2drone.config import load_config
+
+    flight = Flight(load_config(), FlightOptions(backend="sim", source=str(PHOTOS), out_dir=tmp_path / "flight",
+                                                 loops=0, hud_port=0, duration_s=60))
+    emergencies: list[float] = []
+    stop_motors = flight.backend.emergency
+
+    def timed_emergency() -> None:
+        emergencies.append(time.monotonic())
+        stop_motors()
+
+    flight.backend.emergency = timed_emergency  # type: ignore[method-assign]
+    result = {}
+    runner = threading.Thread(target=lambda: result.update(done=flight.run()), daemon=True)
+    runner.start()
+    try:
+        assert wait_until(lambda: flight.hud_url is not None, 30.0), "the app's HUD never served"
+        page.goto(flight.hud_url, wait_until="domcontentloaded")
+        assert video_changes(page)
+        page.keyboard.press("t")
+        assert wait_until(lambda: flight.backend.telemetry().in_air, 5.0), "T did not take the drone off"
+        expect(page.locator("#flight")).to_have_text("in air")
+        pressed_at = time.monotonic()
+        page.keyboard.press("Space")
+        assert wait_until(lambda: bool(emergencies), 1.0)
+        assert emergencies[0] - pressed_at < KEY_LATENCY_S
+        assert wait_until(lambda: not flight.backend.telemetry().in_air, 2.0)
+        expect(page.locator("#action")).to_have_text("emergency")
+        page.screenshot(path=str(screenshot_path(tmp_path)))
+        page.keyboard.press("Escape")
+        runner.join(15.0)
+        assert not runner.is_alive(), "Esc did not end the app"
+        assert result["done"].code == 0, result["done"].reason
+    finally:
+        if runner.is_alive():
+            flight.interrupt()
+            runner.join(15.0)
