@@ -69,6 +69,12 @@ class Viewer(threading.Thread):
 
     def run(self) -> None:
         threading.Thread(target=self._poll_state, daemon=True).start()
+        try:
+            self._watch()
+        except (OSError, http.client.HTTPException):
+            pass  # the app closed the HUD: the flight is over
+
+    def _watch(self) -> None:
         stream = http.client.HTTPConnection(self.host, self.port, timeout=5)
         stream.request("GET", "/video.mjpg")
         response = stream.getresponse()
@@ -84,11 +90,14 @@ class Viewer(threading.Thread):
 
     def _poll_state(self) -> None:
         connection = http.client.HTTPConnection(self.host, self.port, timeout=5)
-        while not self.stop.is_set():
-            connection.request("GET", "/api/state")
-            connection.getresponse().read()
-            self.states += 1
-            time.sleep(0.1)
+        try:
+            while not self.stop.is_set():
+                connection.request("GET", "/api/state")
+                connection.getresponse().read()
+                self.states += 1
+                time.sleep(0.1)
+        except (OSError, http.client.HTTPException):
+            pass
 
 
 def percentile(values: list[float], q: float) -> float:

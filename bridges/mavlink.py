@@ -7,6 +7,10 @@ failsafe takes over (sitl_configs/px4/).
 ArduPilot Copter: GUIDED, arm, MAV_CMD_NAV_TAKEOFF to `takeoff_height_m`, then velocity in
 MAV_FRAME_BODY_OFFSET_NED; if setpoints stop, GUIDED stops the vehicle after GUID_TIMEOUT.
 Both land by switching to their LAND mode and wait until the vehicle reports it is on the ground.
+Once flying under our control (OFFBOARD / GUIDED), a heartbeat showing another mode or disarmed
+that we did not ask for means someone else has the vehicle (a pilot on the RC, a failsafe, a
+reboot): the bridge sends no more setpoints until the next takeoff and says so in
+`Telemetry.extra["taken_over"]`, for the app to stop commanding too.
 emergency() is MAV_CMD_COMPONENT_ARM_DISARM with the force value: motors off, in flight too.
 Every command waits for its COMMAND_ACK with a timeout and retries; a refusal raises
 CommandDenied carrying the MAV_RESULT. Setpoints are streamed at `setpoint_rate_hz` only while
@@ -15,6 +19,7 @@ flying under our control, and fall to zero as soon as the vehicle's heartbeat is
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import threading
@@ -67,6 +72,8 @@ class MavlinkBackend(BackendBase):
         # the setpoint emitter takes _lock, so stream changes must not happen under _lock.
         self._emergency_lock = threading.Lock()
         self._emergencies = 0
+        self._our_mode: str | None = None  # the mode we flew it into, while it is under our control
+        self._taken_over: str | None = None  # why the vehicle is no longer ours to command
         self._stream = SetpointStream(
             self._emit, self._config.setpoint_rate_hz, self._link_alive, "mavlink-setpoints"
         )
@@ -100,6 +107,7 @@ class MavlinkBackend(BackendBase):
         link, autopilot = self._require("takeoff")
         with self._flight_lock:
             mark = self._emergency_mark()
+            self._set_control(None)  # a takeoff the operator asked for: ours again
             for step in self._takeoff_steps(link, autopilot):
                 self._check_not_overtaken("takeoff", mark)
                 step()
@@ -112,6 +120,7 @@ class MavlinkBackend(BackendBase):
                 except BaseException:
                     self._stream.disable()  # PX4 keeps loitering in AUTO_LOITER
                     raise
+            self._set_control("OFFBOARD" if autopilot is Autopilot.PX4 else "GUIDED")
 
     def _takeoff_steps(self, link: MavlinkLink, autopilot: Autopilot) -> list[Callable[[], None]]:
         height = self._config.takeoff_height_m
@@ -135,6 +144,7 @@ class MavlinkBackend(BackendBase):
         link, autopilot = self._require("land")
         with self._flight_lock:
             self._stream.disable()
+            self._set_control(None, keep_taken_over=True)
             self._set_mode(_LAND_MODE[autopilot])
             landed = link.wait_until(
                 lambda s: s.landed_state == mav.MAV_LANDED_STATE_ON_GROUND or not s.armed, self._config.land_timeout_s
@@ -150,6 +160,7 @@ class MavlinkBackend(BackendBase):
         with self._emergency_lock:
             self._emergencies += 1
             self._stream.disable()
+        self._set_control(None, keep_taken_over=True)
         log.warning("mavlink: emergency force-disarm sent")
         self._command("emergency disarm", mav.MAV_CMD_COMPONENT_ARM_DISARM, params)
 
@@ -162,7 +173,12 @@ class MavlinkBackend(BackendBase):
             link = self._link
         if link is None:
             return Telemetry(link_alive=False)
-        return telemetry_from(link.status(), self._config.link_timeout_s)
+        telemetry = telemetry_from(link.status(), self._config.link_timeout_s)
+        with self._lock:
+            taken_over = self._taken_over
+        if taken_over is None:
+            return telemetry
+        return dataclasses.replace(telemetry, extra={**telemetry.extra, "taken_over": taken_over})
 
     def drops(self) -> dict[str, int]:
         with self._lock:
@@ -186,9 +202,24 @@ class MavlinkBackend(BackendBase):
 
     def _emit(self, setpoint: Setpoint) -> None:
         with self._lock:
-            link, autopilot = self._link, self._autopilot
-        if link is not None and autopilot is not None:
-            link.send_velocity(autopilot.body_frame, *body_velocity(setpoint))
+            link, autopilot, ours, taken_over = self._link, self._autopilot, self._our_mode, self._taken_over
+        if link is None or autopilot is None or taken_over is not None:
+            return
+        status = link.status()
+        if ours is not None and status is not None and (status.mode != ours or not status.armed):
+            why = f"the vehicle went to {status.mode}{'' if status.armed else ', disarmed'} (we had it in {ours})"
+            with self._lock:
+                self._taken_over, self._our_mode = why, None
+            log.warning("mavlink: taken over: %s; no more setpoints until the next takeoff", why)
+            return
+        link.send_velocity(autopilot.body_frame, *body_velocity(setpoint))
+
+    def _set_control(self, mode: str | None, keep_taken_over: bool = False) -> None:
+        """`mode`: the vehicle is ours in that mode from now on (None: not under our control)."""
+        with self._lock:
+            self._our_mode = mode
+            if not keep_taken_over:
+                self._taken_over = None
 
     def _arm(self) -> None:
         self._command("arm", mav.MAV_CMD_COMPONENT_ARM_DISARM, (1,))

@@ -134,13 +134,13 @@ def test_the_real_app_takes_off_on_t_and_stops_on_space(page, tmp_path):
         page.keyboard.press("t")
         assert wait_until(lambda: flight.backend.telemetry().in_air, 5.0), "T did not take the drone off"
         expect(page.locator("#flight")).to_have_text("in air")
+        page.screenshot(path=str(screenshot_path(tmp_path)))  # the README's picture: flying, the user tracked
         pressed_at = time.monotonic()
         page.keyboard.press("Space")
         assert wait_until(lambda: bool(emergencies), 1.0)
         assert emergencies[0] - pressed_at < KEY_LATENCY_S
         assert wait_until(lambda: not flight.backend.telemetry().in_air, 2.0)
         expect(page.locator("#action")).to_have_text("emergency")
-        page.screenshot(path=str(screenshot_path(tmp_path)))
         page.keyboard.press("Escape")
         runner.join(15.0)
         assert not runner.is_alive(), "Esc did not end the app"

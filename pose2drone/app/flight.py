@@ -58,6 +58,9 @@ log = logging.getLogger(__name__)
 LOOPBACK_HOSTS = frozenset({"127.0.0.1", "localhost", "::1"})
 # How long landing may take before the app gives up waiting and exits anyway.
 LAND_WAIT_S = 30.0
+# How long a stop waits for a lost link to come back before it leaves the vehicle to its own
+# failsafe (PX4 offboard loss, ArduPilot GUID_TIMEOUT; a Tello lands 15 s after our last command).
+LINK_WAIT_S = 5.0
 
 
 @dataclass(frozen=True)
@@ -90,11 +93,12 @@ class FlightResult:
 
 
 class _Stop(Exception):
-    """Ends the control loop: why, and the exit code."""
+    """Ends the control loop: why, and the exit code; hands_off: someone else flies the vehicle
+    now (a pilot took over), so the stop sends it nothing at all."""
 
-    def __init__(self, reason: str, code: int, urgent: bool = False) -> None:
+    def __init__(self, reason: str, code: int, urgent: bool = False, hands_off: bool = False) -> None:
         super().__init__(reason)
-        self.reason, self.code, self.urgent = reason, code, urgent
+        self.reason, self.code, self.urgent, self.hands_off = reason, code, urgent, hands_off
 
 
 def open_source(options: FlightOptions, config: Config) -> FrameSource:
@@ -140,7 +144,7 @@ class Flight:
         self._last_gesture: dict | None = None
         self._photo: dict | None = None
         self._fault: str | None = None
-        self._latencies: deque[tuple[float, float]] = deque(maxlen=100_000)
+        self._latencies: deque[tuple[float, float]] = deque(maxlen=20_000)
         self._frame_times: deque[float] = deque(maxlen=60)
         self._recent_warnings: deque[str] = deque(maxlen=8)
         self._ticks = 0
@@ -248,10 +252,14 @@ class Flight:
                 next_tick = self.clock()  # late (a loaded machine): tick now, do not burst to catch up
 
     def _check_faults(self, started: float) -> None:
+        if self._taken_over():
+            raise _Stop(f"the vehicle was taken over: {self._taken_over()}", 1, hands_off=True)
         if self._interrupts:
             raise _Stop("interrupted (Ctrl-C)", 130, urgent=self._interrupts > 1)
         if self.worker.failure:
             raise _Stop(self.worker.failure, 1)
+        if not self._link_alive():
+            raise _Stop(f"the link to the {self.options.backend} vehicle was lost", 1)
         if self._quit and not self._airborne():
             raise _Stop("quit (Esc)", 0)
         if self.worker.source_ended and not self.worker.is_alive():
@@ -263,6 +271,13 @@ class Flight:
 
     def _airborne(self) -> bool:
         return self._telemetry is not None and (self._telemetry.in_air or self._telemetry.armed)
+
+    def _link_alive(self) -> bool:
+        return self._telemetry is not None and self._telemetry.link_alive
+
+    def _taken_over(self) -> str | None:
+        """Why the bridge says the vehicle is no longer ours to command (a pilot took over), if it does."""
+        return self._telemetry.extra.get("taken_over") if self._telemetry is not None else None
 
     def _tick(self) -> None:
         now = self.clock()
@@ -329,12 +344,17 @@ class Flight:
         self._fault = None if stop.code == 0 else stop.reason
         now = self.clock()
         self.log.event(Event(now, "fault" if stop.code else "stop", stop.reason, {"code": stop.code}))
+        if stop.hands_off:
+            log.error("%s: sending it nothing more", stop.reason)
+            return
         if stop.code:
             log.error("%s: stopping the vehicle", stop.reason)
         self.log.event(Event(now, "command", "hold", {"reason": stop.reason}))
         self._hover(0.0 if stop.urgent else self.config.app.fault_hold_s)
         if self.config.app.on_fault == "hold" and stop.code:
             self._hover_until_operator_lands()
+            return
+        if not self._wait_for_link() or self._taken_over():
             return
         if self._airborne():
             self.log.event(Event(self.clock(), "command", "land", {"reason": stop.reason}))
@@ -343,6 +363,16 @@ class Flight:
 
     def _hover(self, seconds: float) -> None:
         self._hover_while(lambda: True, seconds)
+
+    def _wait_for_link(self) -> bool:
+        """Hover on (zero setpoints, for the moment it hears us) until a lost link is back, within
+        LINK_WAIT_S; False if it is not back."""
+        self._hover_while(lambda: not self._link_alive(), LINK_WAIT_S)
+        if self._link_alive():
+            return True
+        log.error("no link to the vehicle for %g s more: left to its own failsafe", LINK_WAIT_S)
+        self.log.event(Event(self.clock(), "fault", "link not back: left to the vehicle's own failsafe"))
+        return False
 
     def _hover_until_operator_lands(self) -> None:
         log.error("holding position: land with L or Space on the HUD")

@@ -79,7 +79,7 @@ class Controller:
         command, photo_key = self._keys(keys, t)
         started, photo = None, False
         if observation is not None and (self._perception_t is None or observation.t > self._perception_t):
-            started, photo = self._observe(observation)
+            started, photo = self._observe(observation, t)
         photo = photo or photo_key
         if not telemetry.in_air:
             self.smoother.reset()
@@ -121,7 +121,7 @@ class Controller:
                 command = result.command
         return command, photo
 
-    def _observe(self, obs: Observation) -> tuple[str | None, bool]:
+    def _observe(self, obs: Observation, t: float) -> tuple[str | None, bool]:
         self._perception_t = obs.t
         if obs.sees_user:
             self._user_t = obs.t
@@ -130,6 +130,8 @@ class Controller:
                 self.user_speed.observe(obs.distance_cm, obs.t)  # type: ignore[arg-type]
         if obs.gesture is None or not self.modes.mode.takes_gestures:
             return None, False
+        if t - obs.t > self.config.safety.perception_timeout_s:
+            return None, False  # a gesture on a stale frame (a lagging camera) is never acted on
         return self._gesture(obs.gesture.name, obs.t)
 
     def _gesture(self, name: str, t: float) -> tuple[str | None, bool]:

@@ -1,16 +1,26 @@
-"""Bridges fed garbage, for the fuzz tests and the atheris harnesses (fuzz/) alike.
+"""Bridges and the HUD fed garbage, for the fuzz tests and the atheris harnesses (fuzz/) alike.
 
-Each rig holds a bridge that has seen a flying vehicle; feed() delivers one input the way the
-bridge receives it and asserts what garbage must never do: raise, move the vehicle, change the
-link's state, or go uncounted.
+Each bridge rig holds a bridge that has seen a flying vehicle; feed() delivers one input the way
+the bridge receives it and asserts what garbage must never do: raise, move the vehicle, change the
+link's state, or go uncounted. The HUD rig does the same for requests over a loopback socket.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import http.client
+import io
+import json
+import logging
 import socket
 import struct
+import threading
+import time
 from collections import Counter
+from collections.abc import Callable, Sequence
+from typing import Any
+from unittest import mock
 
 from pymavlink.dialects.v20 import ardupilotmega as mav
 from pymavlink.generator.mavcrc import x25crc
@@ -20,7 +30,11 @@ from bridges.mavlink_protocol import PX4_MAIN_OFFBOARD, px4_custom_mode
 from bridges.tello_protocol import decode_reply, parse_state
 from bridges.tello_udp import TelloBackend
 from fakes.loopback import LOOPBACK, free_udp_port
+from hud_stand_in import serving
+from pose2drone.app.hud import server as hud_server
+from pose2drone.app.hud.server import MAX_BODY
 from pose2drone.config import TelloConfig
+from pose2drone.control.modes import Key
 
 # The most a MAVLink parser may hold back between datagrams: one unfinished packet (v2, signed).
 MAVLINK_MAX_PACKET = 280
@@ -124,3 +138,230 @@ class MavlinkGarbageRig:
     def close(self) -> None:
         self._sock.close()
         self.link.close()
+
+
+# --- the HUD's HTTP server ----------------------------------------------------------------------
+
+# Each choice a request is built from, with whether it keeps the request a well-formed key press.
+# "{host}" is the request's Host, "{port}" the server's, "{other}" another port, "{token}" the token.
+HUD_METHODS = [("POST", True), ("GET", False), ("HEAD", False), ("PUT", False), ("OPTIONS", False),
+               ("post", False), ("DELETE", False), ("BREW", False)]  # fmt: skip
+HUD_PATHS = [("/api/key", True), ("/api/key?token={token}", True), ("/api/key?", True), ("/api/key/", False),
+             ("/api/keys", False), ("/API/KEY", False), ("//api/key", False), ("/api/%6Bey", False),
+             ("/api/state", False), ("/api/state?token={token}", False), ("/", False), ("/hud.js", False),
+             ("/video.mjpg", False), ("/video.mjpg?token={token}", False), ("*", False), ("/nope", False)]
+HUD_VERSIONS = [("HTTP/1.1", True), ("HTTP/1.0", True), ("HTTP/2.0", False), ("HTTP/1.x", False),
+                ("", False)]  # fmt: skip
+HUD_HOSTS = [("127.0.0.1:{port}", True), ("localhost:{port}", True), ("LocalHost:{port}", True),
+             ("[::1]:{port}", True), (None, False), ("", False), ("127.0.0.1", False), ("127.0.0.1:{other}", False),
+             ("evil.example:{port}", False), ("localhost.evil.example:{port}", False)]
+HUD_ORIGINS = [(None, True), ("http://{host}", True), ("HTTP://{host}", True), ("http://evil.example", False),
+               ("null", False), ("https://{host}", False), ("http://{host}.evil.example", False),
+               ("http://127.0.0.1:{other}", False)]
+HUD_FETCH_SITES = [(None, True), ("same-origin", True), ("none", True), ("same-site", False), ("cross-site", False),
+                   ("Same-Origin", False)]  # fmt: skip
+HUD_CONTENT_TYPES = [("application/json", True), ("application/json; charset=utf-8", True),
+                     ("Application/JSON", True), (None, False), ("text/plain", False), ("application/jsonx", False),
+                     ("application/x-www-form-urlencoded", False), ("multipart/form-data; boundary=x", False),
+                     ("text/plain; application/json", False)]
+HUD_TOKENS = [(None, False), ("{token}", True), ("wrong-{token}", False), ("{token}x", False), ("", False),
+              ("t\u00f6ken", False)]  # fmt: skip
+HUD_TRANSFER_ENCODINGS = [(None, True), ("chunked", False), ("identity", False)]
+HUD_EXTRA_HEADERS = [((), True), (("Connection: close",), True), (("Connection: keep-alive",), True),
+                     (("Expect: 100-continue",), True), (("Content-Length: 0",), False),  # before the real one
+                     (("X-A: b",) * 150, False), (("X-Long: " + "a" * 70000,), False)]
+# Content-Length: how the header reads for a body of n bytes, and how much of it the request holds
+# (None: no well-formed length; the rest of a longer body is the next request).
+HUD_LENGTHS = [("{n}", lambda n: n), ("0{n}", lambda n: n), ("{n_less}", lambda n: max(n - 1, 0)),
+               ("{n_more}", None), (None, None), ("-1", None), ("99999999999999999999", None), ("+{n}", None),
+               ("{n}.0", None), ("ten", None), ("{n}, {n}", None), ("1_{n}", None)]
+HUD_BODY_KINDS = ["key", "key_and_more", "unknown_key", "not_an_object", "raw", "nested", "padded"]
+HUD_UNKNOWN_KEYS: list[object] = ["x", "T", "", " t", "space ", 1, None, ["t"], {"key": "t"}]
+
+
+def hud_press_key(body: bytes) -> str | None:
+    """The key a request body asks for, if it is a JSON object naming a known one."""
+    try:
+        decoded = json.loads(body)
+    except (ValueError, RecursionError):
+        return None
+    key = decoded.get("key") if isinstance(decoded, dict) else None
+    return key if isinstance(key, str) and key in {k.value for k in Key} else None
+
+
+@dataclasses.dataclass(frozen=True)
+class HudRequest:
+    wire: bytes
+    key: str | None  # what press() must get: set only for a well-formed key press
+    refused: bool  # what must get a 4xx (a key press that breaks a rule, or a foreign Host)
+
+
+def hud_request(pick: Callable[[Sequence[Any]], Any], blob: Callable[[int], bytes], port: int,
+                token: str | None) -> HudRequest:
+    """One request built from choices: pick(options) takes one, blob(n) gives up to n bytes."""
+    fill = {"port": port, "other": port + 1, "token": token or "no-token-set"}
+    method, method_ok = pick(HUD_METHODS)
+    path, path_ok = pick(HUD_PATHS)
+    version, version_ok = pick(HUD_VERSIONS)
+    host, host_ok = pick(HUD_HOSTS)
+    host = None if host is None else host.format(**fill)
+    fill["host"] = host or ""
+    headers: list[str] = [] if host is None else [f"Host: {host}"]
+    rules_ok = path_ok and method_ok and version_ok and host_ok
+    for name, options in (("Origin", HUD_ORIGINS), ("Sec-Fetch-Site", HUD_FETCH_SITES),
+                          ("Content-Type", HUD_CONTENT_TYPES), ("Transfer-Encoding", HUD_TRANSFER_ENCODINGS)):
+        value, ok = pick(options)
+        rules_ok = rules_ok and ok
+        if value is not None:
+            headers.append(f"{name}: {value.format(**fill)}")
+    given_token, _ = pick(HUD_TOKENS)
+    given_token = None if given_token is None else given_token.format(**fill)
+    rules_ok = rules_ok and (token is None or given_token == token)
+    if given_token is not None:
+        headers.append(f"X-Pose2drone-Token: {given_token}")
+    extra, extra_ok = pick(HUD_EXTRA_HEADERS)
+    headers.extend(extra)
+    rules_ok = rules_ok and extra_ok
+
+    kind = pick(HUD_BODY_KINDS)
+    if kind in ("key", "key_and_more", "padded"):
+        fields: dict[str, object] = {"key": pick([k.value for k in Key])}
+        if kind == "key_and_more":
+            fields["more"] = [1, "two", None]
+        body = json.dumps(fields).encode() + (b" " * MAX_BODY if kind == "padded" else b"")
+    elif kind == "unknown_key":
+        body = json.dumps({"key": pick(HUD_UNKNOWN_KEYS)}).encode()
+    elif kind == "not_an_object":
+        body = pick([b'["t"]', b'"t"', b"1", b"null", b"", b'{"key": "t"', b"{'key': 't'}"])
+    elif kind == "nested":
+        body = pick([b"[", b"{\"key\": "]) * 600
+    else:
+        body = blob(2 * MAX_BODY)
+    length, held = pick(HUD_LENGTHS)
+    n = len(body)
+    if length is not None:
+        headers.append("Content-Length: " + length.format(n=n, n_less=max(n - 1, 0), n_more=n + 1))
+    request_line = " ".join(part for part in (method, path.format(**fill), version) if part)
+    wire = (request_line + "\r\n" + "".join(h + "\r\n" for h in headers) + "\r\n").encode("latin-1") + body
+    held_body = None if held is None else body[: held(n)]
+    key = None
+    if rules_ok and held_body is not None and len(held_body) <= MAX_BODY:
+        key = hud_press_key(held_body)
+    return HudRequest(wire, key, refused=key is None and (not host_ok or path_ok))
+
+
+class _ErrorRecords(logging.Handler):
+    """Keeps what the HUD logs with a traceback or as an error: an exception that got loose."""
+
+    def __init__(self) -> None:
+        super().__init__(logging.DEBUG)
+        self.records: list[logging.LogRecord] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        if record.exc_info or record.levelno >= logging.ERROR:
+            self.records.append(record)
+
+
+def http_statuses(data: bytes) -> list[int]:
+    """The final status of each response in a stream of them, as far as the stream reads whole."""
+
+    class Replayed(io.BytesIO):
+        def close(self) -> None:  # http.client closes its file after each body; the next one follows
+            pass
+
+        def makefile(self, *_: object) -> Replayed:
+            return self
+
+    stream = Replayed(data)
+    statuses = []
+    while stream.tell() < len(data):
+        response = http.client.HTTPResponse(stream)  # type: ignore[arg-type]
+        try:
+            response.begin()  # skips a 100 Continue
+        except (http.client.HTTPException, OSError):
+            break  # cut short by a reset
+        statuses.append(response.status)
+        try:
+            response.read()
+        except (http.client.HTTPException, OSError):
+            break  # a body cut short, or one the server left out (a HEAD's)
+    return statuses
+
+
+class HudGarbageRig:
+    """A HUD on loopback (with a token or without); feed() sends bytes on a connection of their own,
+    reads every answer, and asserts what no client must ever achieve: an exception loose in a
+    handler, a 5xx, a key pressed by a request that breaks a rule, a server that stops serving,
+    or threads and viewers left behind."""
+
+    ALLOWED = {200, 505} | set(range(400, 500))  # 505: a request line of an HTTP version it does not speak
+
+    def __init__(self, token: str | None) -> None:
+        self._stack = contextlib.ExitStack()
+        # A video viewer who has hung up is noticed between frames: at once rather than in 0.25 s.
+        self._stack.enter_context(mock.patch.object(hud_server, "STREAM_POLL_S", 0.005))
+        self.hud = self._stack.enter_context(serving(token=token))
+        self.port, self.token = self.hud.server.port, token
+        self.auth = {} if token is None else {"X-Pose2drone-Token": token}
+        self.errors = _ErrorRecords()
+        logger = logging.getLogger("pose2drone.app.hud")
+        saved = logger.level, logger.propagate
+        logger.setLevel(logging.DEBUG)  # the server logs a loose exception at DEBUG (handle_error)
+        logger.propagate = False  # and every request besides, which no other handler needs to see
+        logger.addHandler(self.errors)
+        self._stack.callback(logger.removeHandler, self.errors)
+        self._stack.callback(lambda: (logger.setLevel(saved[0]), setattr(logger, "propagate", saved[1])))
+
+    def request(self, pick: Callable[[Sequence[Any]], Any], blob: Callable[[int], bytes]) -> HudRequest:
+        return hud_request(pick, blob, self.port, self.token)
+
+    def feed(self, data: bytes, expected: HudRequest | None = None) -> None:
+        """expected: what the request was built to be; None for raw bytes (which, never naming
+        this server's port in a Host, must press nothing)."""
+        pressed_before, threads = len(self.hud.presses.keys), threading.active_count()
+        answer, cut = self._exchange(data)
+        statuses = http_statuses(answer)
+        pressed = self.hud.presses.keys[pressed_before:]
+        assert not self.errors.records, [logging.Formatter().format(r) for r in self.errors.records]
+        assert set(statuses) <= self.ALLOWED, statuses
+        if expected is None:
+            assert not pressed or f":{self.port}".encode() in data, pressed
+        else:
+            assert pressed == ([] if expected.key is None else [expected.key]), (pressed, expected)
+            if not cut:
+                assert statuses, answer[:200]
+            if statuses and expected.key is not None:
+                assert statuses[0] == 200, statuses
+            if statuses and expected.refused:
+                assert statuses[0] in self.ALLOWED - {200}, statuses
+        status, _ = self.hud.request("GET", "/api/state", headers=self.auth)
+        assert status == 200
+        self._assert_nothing_left(threads)
+
+    def _exchange(self, data: bytes) -> tuple[bytes, bool]:
+        """Sends data, says no more is coming, reads to the end; whether a reset cut it short."""
+        chunks: list[bytes] = []
+        with socket.create_connection((LOOPBACK, self.port), timeout=10) as sock:
+            try:
+                sock.sendall(data)
+                sock.shutdown(socket.SHUT_WR)  # a body shorter than its Content-Length ends here, not at a timeout
+                while chunk := sock.recv(65536):
+                    chunks.append(chunk)
+            except TimeoutError:
+                raise  # the server hung on a request that had ended
+            except OSError:  # reset, or not connected by the time we hung up: closed with bytes of ours unread
+                return b"".join(chunks), True
+        return b"".join(chunks), False
+
+    def _assert_nothing_left(self, threads: int) -> None:
+        """Each connection's thread ends soon after its socket closes; no stream outlives its viewer."""
+        httpd = self.hud.server._httpd
+        assert httpd is not None
+        deadline = time.monotonic() + 5.0
+        while (httpd._open or threading.active_count() > threads) and time.monotonic() < deadline:
+            time.sleep(0.001)
+        assert not httpd._open and threading.active_count() <= threads
+        assert httpd.streams == 0 and self.hud.feed.viewers == 0
+
+    def close(self) -> None:
+        self._stack.close()

@@ -261,7 +261,8 @@ class HudServer:
         if token is not None and len(token) < 16:
             raise ValueError("the HUD token is too short to be a secret (16 characters at least)")
         self.host, self.feed, self.press, self.token = host, feed, press, token
-        self.pages = {path: ((STATIC / name).read_bytes(), content_type) for path, (name, content_type) in PAGES.items()}
+        self.pages = {path: ((STATIC / name).read_bytes(), content_type)
+                      for path, (name, content_type) in PAGES.items()}
         self.closing = threading.Event()
         self._httpd: _HttpServer | None = _HttpServer((host, port), self)
         self.port = int(self._httpd.server_address[1])
