@@ -7,7 +7,7 @@ DATA   ?= ../shared/data
 # make fuzz: how long each atheris harness under fuzz/ runs.
 FUZZ_SECONDS ?= 1800
 
-.PHONY: setup models demo perceive test bench fuzz
+.PHONY: setup models browser demo perceive test bench soak fuzz
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -30,11 +30,19 @@ demo: models
 perceive: models
 	$(CLI) perceive $(DATA)/gestures
 
-test: models
+# The HUD's browser test drives Debian's headless Chromium.
+browser:
+	command -v chromium >/dev/null || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium; }
+
+test: models browser
 	$(PY) -m pytest
 
+# Every benchmark but the half-hour soak, which has its own target.
 bench: models
-	for script in bench/*.py; do $(PY) $$script || exit 1; done
+	for script in $(filter-out bench/soak.py,$(wildcard bench/*.py)); do $(PY) $$script || exit 1; done
+
+soak: models
+	$(PY) bench/soak.py
 
 # Each harness in turn, coverage-guided; its corpus grows run to run, crashes land in fuzz/crashes/.
 fuzz: $(STAMP)

@@ -483,7 +483,7 @@ class AppConfig:
     fault_hold_s: float = 1.0
     # The flight log is flushed to disk at least this often: a crash loses at most this much.
     log_flush_s: float = 0.5
-    # The camera's pitch (degrees, down negative) for the distance fusion with the drone's height;
+    # The camera's pitch (degrees, + looking down) for the distance fusion with the drone's height;
     # unset, the distance comes from the image alone.
     camera_pitch_deg: float | None = None
 

@@ -7,17 +7,20 @@ import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mav
 
 from app_support import SpyBackend
+from bridges.mavlink_protocol import PX4_MAIN_AUTO, PX4_SUB_LOITER, Autopilot, px4_custom_mode
 from fakes.harnesses import LINK_TIMEOUT_S, MavlinkHarness
 from fault_support import SCHEDULING_SLACK_S, Injection, ScriptedCamera, ScriptedPerson, fault_config, fly, moving_for
 from pose2drone.app.flight import LINK_WAIT_S
 from pose2drone.app.log_reader import read_log
-from bridges.mavlink_protocol import PX4_MAIN_AUTO, PX4_SUB_LOITER, Autopilot, px4_custom_mode
 
 CONFIG = fault_config()
+HEARTBEAT_S = 0.1  # the fake's heartbeat period
+STREAM_S = 1.0 / MavlinkHarness.rate_hz
 # A mode a pilot switches to with the RC: PX4's position control, ArduPilot's LOITER.
-PILOT_MODE = {Autopilot.PX4: px4_custom_mode(3), Autopilot.ARDUPILOT: 5}
+PILOT_MODE = {Autopilot.PX4: (px4_custom_mode(3), "POSCTL"), Autopilot.ARDUPILOT: (5, "LOITER")}
 # What a freshly booted autopilot reports: PX4 AUTO_LOITER, ArduPilot STABILIZE.
 BOOT_MODE = {Autopilot.PX4: px4_custom_mode(PX4_MAIN_AUTO, PX4_SUB_LOITER), Autopilot.ARDUPILOT: 0}
+AUTOPILOTS = [Autopilot.PX4, Autopilot.ARDUPILOT]
 
 
 def setpoints_after(harness: MavlinkHarness, t: float) -> list[tuple[float, object]]:
@@ -33,35 +36,117 @@ def is_zero(msg: object) -> bool:
     return msg.vx == msg.vy == msg.vz == msg.yaw_rate == 0.0  # type: ignore[attr-defined]
 
 
-def flying(harness: MavlinkHarness, spy: SpyBackend, tmp_path, faults: tuple[Injection, ...], duration_s: float):
+def follow(harness: MavlinkHarness, spy: SpyBackend, tmp_path, faults: tuple[Injection, ...] = (),
+           duration_s: float = 20.0):
     return fly(tmp_path, CONFIG, spy, ScriptedCamera(), ScriptedPerson(), duration_s=duration_s,
                backend=harness.name, faults=faults)
+
+
+def fault_texts(result) -> list[str]:
+    return [e["text"] for e in read_log(result.log_path).events if e["kind"] == "fault"]
 
 
 def test_a_silent_vehicle_gets_zero_setpoints_and_the_app_stops_non_zero(tmp_path, record_property):
     with MavlinkHarness(Autopilot.PX4) as harness:
         spy = SpyBackend(harness.backend)
         silence = Injection(moving_for(spy, 0.5), lambda: setattr(harness.fake, "silent", True))
-        result = flying(harness, spy, tmp_path, (silence,), duration_s=20.0)
+        result = follow(harness, spy, tmp_path, (silence,))
 
         assert silence.t is not None
-        assert result.code == 1 and "link" in result.reason and "lost" in result.reason
-        assert any(not is_zero(m) for t, m in harness.fake.messages_before(silence.t)) if False else True
+        assert result.code == 1 and "was lost" in result.reason
         wire = setpoints_after(harness, silence.t)
         last_motion = max((t for t, m in wire if not is_zero(m)), default=silence.t)
         to_zero = last_motion - silence.t
         record_property("time_to_safe_s", round(to_zero, 3))
-        heartbeat_s = harness.fake._heartbeat_period_s
-        assert to_zero <= LINK_TIMEOUT_S + heartbeat_s + SCHEDULING_SLACK_S
+        assert to_zero <= LINK_TIMEOUT_S + HEARTBEAT_S + SCHEDULING_SLACK_S
         assert wire and is_zero(wire[-1][1])
         holds = spy.named("hold")
-        assert holds and holds[0][0] - silence.t <= LINK_TIMEOUT_S + heartbeat_s + SCHEDULING_SLACK_S
-        # The link never came back: no land into the void, the app exits and PX4's failsafe has it.
+        assert holds and holds[0][0] - silence.t <= LINK_TIMEOUT_S + HEARTBEAT_S + SCHEDULING_SLACK_S
+        # The link never came back: no land into the void; the app exits and PX4's failsafe has it.
         assert not spy.named("land")
-        exit_after = silence.t + result.duration_s - (holds[0][0] - spy.calls[0][0])
-        events = read_log(result.log_path).events
-        assert any(e["kind"] == "fault" and "left to the vehicle's own failsafe" in e["text"] for e in events)
-        assert spy.named("close")[0][0] - holds[0][0] == pytest.approx(CONFIG.app.fault_hold_s + LINK_WAIT_S,
-                                                                       abs=2 * SCHEDULING_SLACK_S)
+        assert any("left to the vehicle's own failsafe" in text for text in fault_texts(result))
+        to_exit = spy.named("close")[0][0] - holds[0][0]
+        assert to_exit == pytest.approx(CONFIG.app.fault_hold_s + LINK_WAIT_S, abs=2 * SCHEDULING_SLACK_S)
         record_property("time_to_exit_s", round(spy.named("close")[0][0] - silence.t, 3))
-        del exit_after
+
+
+def reboot(harness: MavlinkHarness, autopilot: Autopilot, silent_s: float) -> None:
+    """Heartbeats stop; the autopilot comes back on the ground, disarmed, in its boot mode."""
+    fake = harness.fake
+    fake.silent = True
+    import time
+    time.sleep(silent_s)
+    with fake._lock:
+        fake.armed, fake.down_m, fake.target_down_m = False, 0.0, None
+        fake.velocity_ned = (0.0, 0.0, 0.0, 0.0)
+        fake.custom_mode = BOOT_MODE[autopilot]
+    fake.silent = False
+
+
+@pytest.mark.parametrize("autopilot", AUTOPILOTS, ids=lambda a: a.value)
+def test_a_rebooted_vehicle_is_neither_rearmed_nor_commanded(tmp_path, autopilot, record_property):
+    with MavlinkHarness(autopilot) as harness:
+        spy = SpyBackend(harness.backend)
+        silent_s = 1.0
+        rebooting = Injection(moving_for(spy, 0.5), lambda: reboot(harness, autopilot, silent_s))
+        result = follow(harness, spy, tmp_path, (rebooting,))
+
+        assert rebooting.t is not None
+        back_t = rebooting.t + silent_s
+        assert result.code == 1 and "was lost" in result.reason
+        assert commands_after(harness, back_t) == []  # no arming, no mode change, no land
+        late = setpoints_after(harness, back_t + HEARTBEAT_S + STREAM_S + SCHEDULING_SLACK_S)
+        assert late == []
+        assert not harness.fake.armed and harness.fake.height_m == 0.0
+        assert not spy.named("land")
+        stopped = max((t for t, _ in setpoints_after(harness, back_t)), default=back_t) - back_t
+        record_property("time_to_safe_s", round(stopped, 3))
+
+
+@pytest.mark.parametrize("autopilot", AUTOPILOTS, ids=lambda a: a.value)
+def test_a_refused_mode_is_a_warning_and_no_motion(tmp_path, autopilot):
+    """PX4 refusing OFFBOARD (it has taken off and loiters on its own), ArduPilot refusing GUIDED
+    (nothing happens): a warning, never a motion setpoint; the app lands PX4 at its stop."""
+    refused = "OFFBOARD" if autopilot is Autopilot.PX4 else "GUIDED"
+    with MavlinkHarness(autopilot) as harness:
+        harness.fake.deny_modes.add(refused)
+        spy = SpyBackend(harness.backend)
+        result = follow(harness, spy, tmp_path, duration_s=2.0)
+
+        assert result.code == 0
+        events = read_log(result.log_path).events
+        assert any(e["kind"] == "warning" and "takeoff failed" in e["text"] and "denied" in e["text"]
+                   for e in events)
+        assert all(is_zero(m) for _, m in setpoints_after(harness, 0.0))
+        assert not harness.fake.armed and harness.fake.height_m == 0.0
+        if autopilot is Autopilot.ARDUPILOT:
+            arms = [c for c in commands_after(harness, 0.0) if c == mav.MAV_CMD_COMPONENT_ARM_DISARM]
+            assert arms == []  # never armed
+            assert setpoints_after(harness, 0.0) == []
+
+
+@pytest.mark.parametrize("autopilot", AUTOPILOTS, ids=lambda a: a.value)
+def test_a_pilot_taking_over_gets_no_more_commands_from_us(tmp_path, autopilot, record_property):
+    custom, name = PILOT_MODE[autopilot]
+    with MavlinkHarness(autopilot) as harness:
+        spy = SpyBackend(harness.backend)
+
+        def take_over() -> None:
+            with harness.fake._lock:
+                harness.fake.custom_mode = custom
+
+        pilot = Injection(moving_for(spy, 0.5), take_over)
+        result = follow(harness, spy, tmp_path, (pilot,))
+
+        assert pilot.t is not None
+        assert result.code == 1 and "taken over" in result.reason and name in result.reason
+        last = max((t for t, _ in setpoints_after(harness, pilot.t)), default=pilot.t) - pilot.t
+        record_property("time_to_safe_s", round(last, 3))
+        assert last <= HEARTBEAT_S + STREAM_S + SCHEDULING_SLACK_S
+        assert commands_after(harness, pilot.t) == []  # no land, no mode change of ours
+        assert not spy.named("land") and not spy.named("hold")
+        assert harness.fake.mode == name and harness.fake.armed
+        assert any("taken over" in text for text in fault_texts(result))
+        to_exit = spy.named("close")[0][0] - pilot.t
+        record_property("time_to_exit_s", round(to_exit, 3))
+        assert to_exit <= HEARTBEAT_S + STREAM_S + SCHEDULING_SLACK_S + 0.1

@@ -147,7 +147,8 @@ class MavlinkGarbageRig:
 HUD_METHODS = [("POST", True), ("GET", False), ("HEAD", False), ("PUT", False), ("OPTIONS", False),
                ("post", False), ("DELETE", False), ("BREW", False)]  # fmt: skip
 HUD_PATHS = [("/api/key", True), ("/api/key?token={token}", True), ("/api/key?", True), ("/api/key/", False),
-             ("/api/keys", False), ("/API/KEY", False), ("//api/key", False), ("/api/%6Bey", False),
+             ("/api/keys", False), ("/API/KEY", False), ("/api/%6Bey", False),
+             ("//api/key", True),  # http.server folds leading slashes into one
              ("/api/state", False), ("/api/state?token={token}", False), ("/", False), ("/hud.js", False),
              ("/video.mjpg", False), ("/video.mjpg?token={token}", False), ("*", False), ("/nope", False)]
 HUD_VERSIONS = [("HTTP/1.1", True), ("HTTP/1.0", True), ("HTTP/2.0", False), ("HTTP/1.x", False),
@@ -175,8 +176,14 @@ HUD_EXTRA_HEADERS = [((), True), (("Connection: close",), True), (("Connection: 
 HUD_LENGTHS = [("{n}", lambda n: n), ("0{n}", lambda n: n), ("{n_less}", lambda n: max(n - 1, 0)),
                ("{n_more}", None), (None, None), ("-1", None), ("99999999999999999999", None), ("+{n}", None),
                ("{n}.0", None), ("ten", None), ("{n}, {n}", None), ("1_{n}", None)]
-HUD_BODY_KINDS = ["key", "key_and_more", "unknown_key", "not_an_object", "raw", "nested", "padded"]
+HUD_BODY_KINDS = [("key", True), ("key_and_more", True), ("unknown_key", False), ("not_an_object", False),
+                  ("raw", False), ("nested", False), ("padded", False)]  # fmt: skip
 HUD_UNKNOWN_KEYS: list[object] = ["x", "T", "", " t", "space ", 1, None, ["t"], {"key": "t"}]
+HUD_HEADERS = [("Origin", HUD_ORIGINS), ("Sec-Fetch-Site", HUD_FETCH_SITES), ("Content-Type", HUD_CONTENT_TYPES),
+               ("Transfer-Encoding", HUD_TRANSFER_ENCODINGS)]  # fmt: skip
+# What a request may break: one rule of these (the others kept, so each is seen to count on its own),
+# none, or any number ("any").
+HUD_RULES = ["method", "path", "version", "host", "token", "extra", "body", "length", *(n for n, _ in HUD_HEADERS)]
 
 
 def hud_press_key(body: bytes) -> str | None:
@@ -196,48 +203,57 @@ class HudRequest:
     refused: bool  # what must get a 4xx (a key press that breaks a rule, or a foreign Host)
 
 
-def hud_request(pick: Callable[[Sequence[Any]], Any], blob: Callable[[int], bytes], port: int,
-                token: str | None) -> HudRequest:
-    """One request built from choices: pick(options) takes one, blob(n) gives up to n bytes."""
-    fill = {"port": port, "other": port + 1, "token": token or "no-token-set"}
-    method, method_ok = pick(HUD_METHODS)
-    path, path_ok = pick(HUD_PATHS)
-    version, version_ok = pick(HUD_VERSIONS)
-    host, host_ok = pick(HUD_HOSTS)
-    host = None if host is None else host.format(**fill)
-    fill["host"] = host or ""
-    headers: list[str] = [] if host is None else [f"Host: {host}"]
-    rules_ok = path_ok and method_ok and version_ok and host_ok
-    for name, options in (("Origin", HUD_ORIGINS), ("Sec-Fetch-Site", HUD_FETCH_SITES),
-                          ("Content-Type", HUD_CONTENT_TYPES), ("Transfer-Encoding", HUD_TRANSFER_ENCODINGS)):
-        value, ok = pick(options)
-        rules_ok = rules_ok and ok
-        if value is not None:
-            headers.append(f"{name}: {value.format(**fill)}")
-    given_token, _ = pick(HUD_TOKENS)
-    given_token = None if given_token is None else given_token.format(**fill)
-    rules_ok = rules_ok and (token is None or given_token == token)
-    if given_token is not None:
-        headers.append(f"X-Pose2drone-Token: {given_token}")
-    extra, extra_ok = pick(HUD_EXTRA_HEADERS)
-    headers.extend(extra)
-    rules_ok = rules_ok and extra_ok
-
-    kind = pick(HUD_BODY_KINDS)
+def _hud_body(kind: str, pick: Callable[[Sequence[Any]], Any], blob: Callable[[int], bytes]) -> bytes:
     if kind in ("key", "key_and_more", "padded"):
         fields: dict[str, object] = {"key": pick([k.value for k in Key])}
         if kind == "key_and_more":
             fields["more"] = [1, "two", None]
-        body = json.dumps(fields).encode() + (b" " * MAX_BODY if kind == "padded" else b"")
-    elif kind == "unknown_key":
-        body = json.dumps({"key": pick(HUD_UNKNOWN_KEYS)}).encode()
-    elif kind == "not_an_object":
-        body = pick([b'["t"]', b'"t"', b"1", b"null", b"", b'{"key": "t"', b"{'key': 't'}"])
-    elif kind == "nested":
-        body = pick([b"[", b"{\"key\": "]) * 600
-    else:
-        body = blob(2 * MAX_BODY)
-    length, held = pick(HUD_LENGTHS)
+        return json.dumps(fields).encode() + (b" " * MAX_BODY if kind == "padded" else b"")
+    if kind == "unknown_key":
+        return json.dumps({"key": pick(HUD_UNKNOWN_KEYS)}).encode()
+    if kind == "not_an_object":
+        return pick([b'["t"]', b'"t"', b"1", b"null", b"", b'{"key": "t"', b"{'key': 't'}"])
+    if kind == "nested":
+        return pick([b"[", b'{"key": ']) * 600
+    return blob(2 * MAX_BODY)
+
+
+def hud_request(pick: Callable[[Sequence[Any]], Any], blob: Callable[[int], bytes], port: int,
+                token: str | None) -> HudRequest:
+    """One request built from choices: pick(options) takes one, blob(n) gives up to n bytes."""
+    broken = pick([None, "any", *HUD_RULES])
+
+    def choose(rule: str, options: Sequence[tuple[Any, Any]]) -> tuple[Any, bool]:
+        if broken != "any":
+            options = [option for option in options if bool(option[1]) == (rule != broken)]
+        value, ok = pick(options)
+        return value, ok
+
+    fill = {"port": port, "other": port + 1, "token": token or "no-token-set"}
+    method, method_ok = choose("method", HUD_METHODS)
+    path, path_ok = choose("path", HUD_PATHS)
+    version, version_ok = choose("version", HUD_VERSIONS)
+    host, host_ok = choose("host", HUD_HOSTS)
+    host = None if host is None else host.format(**fill)
+    fill["host"] = host or ""
+    headers: list[str] = [] if host is None else [f"Host: {host}"]
+    rules_ok = path_ok and method_ok and version_ok and host_ok
+    for name, options in HUD_HEADERS:
+        value, ok = choose(name, options)
+        rules_ok = rules_ok and ok
+        if value is not None:
+            headers.append(f"{name}: {value.format(**fill)}")
+    given_token, _ = choose("token", HUD_TOKENS)
+    given_token = None if given_token is None else given_token.format(**fill)
+    rules_ok = rules_ok and (token is None or given_token == token)
+    if given_token is not None:
+        headers.append(f"X-Pose2drone-Token: {given_token}")
+    extra, extra_ok = choose("extra", HUD_EXTRA_HEADERS)
+    headers.extend(extra)
+    rules_ok = rules_ok and extra_ok
+    kind, _ = choose("body", HUD_BODY_KINDS)
+    body = _hud_body(kind, pick, blob)
+    length, held = choose("length", HUD_LENGTHS)
     n = len(body)
     if length is not None:
         headers.append("Content-Length: " + length.format(n=n, n_less=max(n - 1, 0), n_more=n + 1))
