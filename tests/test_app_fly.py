@@ -54,7 +54,9 @@ def test_fly_the_simulator_on_photos_of_the_up_gesture(tmp_path, flying_user):
 def test_fly_the_fake_tello_on_the_same_photos(tmp_path, flying_user):
     folder = photo_folder(tmp_path / "photos", "follow", "video")
     with TelloHarness() as harness:
-        settings = {**harness.test_config(harness.fake.port, harness.config.state_port), "motion_timeout_s": 3.0}
+        # The Tello's own timeouts: the harness's short ones are for bridge tests, not a whole flight on a busy machine.
+        settings = {**harness.test_config(harness.fake.port, harness.config.state_port),
+                    "motion_timeout_s": 3.0, "link_timeout_s": 1.0}
         (tmp_path / "tello.toml").write_text("[tello]\n" + "".join(
             f"{k} = {v!r}\n".replace("'", '"') for k, v in settings.items()))
         heights: list[float] = []

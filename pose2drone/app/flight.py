@@ -143,6 +143,7 @@ class Flight:
         self._last_obs_t: float | None = None
         self._last_gesture: dict | None = None
         self._photo: dict | None = None
+        self._photo_wanted = False
         self._fault: str | None = None
         self._latencies: deque[tuple[float, float]] = deque(maxlen=20_000)
         self._frame_times: deque[float] = deque(maxlen=60)
@@ -312,7 +313,9 @@ class Flight:
             self._quit = self._quit or command is Command.QUIT
         if command is not None:
             self.log.event(Event(now, "command", command.value, {"reason": out.reason}))
-        if out.photo and frame is not None:
+        self._photo_wanted = self._photo_wanted or out.photo
+        if self._photo_wanted and frame is not None:  # before the first frame, the photo waits for it
+            self._photo_wanted = False
             path = save_photo(self.out_dir, frame.image)
             if path is not None:
                 self._photo = {"path": str(path), "t": now}
