@@ -34,6 +34,12 @@ def pose_estimator_factory():
     return make
 
 
+@pytest.fixture(autouse=True)
+def nobody_registered(tmp_path, monkeypatch):
+    """No test reads the templates of whoever runs the suite; a test registers whom it needs."""
+    monkeypatch.setenv("POSE2DRONE_USERS", str(tmp_path / "users.json"))
+
+
 @pytest.fixture(scope="session")
 def registered_user(tmp_path_factory) -> tuple[str, Path]:
     """The person of the gesture photos registered from the three `Up` photos: (name, templates file).
