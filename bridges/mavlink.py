@@ -34,7 +34,7 @@ from bridges.mavlink_link import MavlinkLink, VehicleStatus, telemetry_from
 from bridges.mavlink_protocol import FORCE_DISARM, Autopilot, body_velocity, set_mode_params
 from bridges.setpoint_stream import SetpointStream
 from pose2drone.config import MavlinkConfig
-from pose2drone.types import Setpoint, Telemetry
+from pose2drone.types import HOVER, Setpoint, Telemetry
 
 log = logging.getLogger(__name__)
 
@@ -73,6 +73,7 @@ class MavlinkBackend(BackendBase):
         self._emergency_lock = threading.Lock()
         self._emergencies = 0
         self._our_mode: str | None = None  # the mode we flew it into, while it is under our control
+        self._ours_since = 0.0  # only heartbeats after this can say it left our mode
         self._taken_over: str | None = None  # why the vehicle is no longer ours to command
         self._stream = SetpointStream(
             self._emit, self._config.setpoint_rate_hz, self._link_alive, "mavlink-setpoints"
@@ -166,7 +167,9 @@ class MavlinkBackend(BackendBase):
 
     def send(self, setpoint: Setpoint) -> None:
         self._require_open()
-        self._stream.update(setpoint)
+        with self._lock:
+            ours = self._our_mode is not None
+        self._stream.update(setpoint if ours else HOVER)  # PX4's OFFBOARD priming streams zeros
 
     def telemetry(self) -> Telemetry:
         with self._lock:
@@ -203,10 +206,12 @@ class MavlinkBackend(BackendBase):
     def _emit(self, setpoint: Setpoint) -> None:
         with self._lock:
             link, autopilot, ours, taken_over = self._link, self._autopilot, self._our_mode, self._taken_over
+            since = self._ours_since
         if link is None or autopilot is None or taken_over is not None:
             return
         status = link.status()
-        if ours is not None and status is not None and (status.mode != ours or not status.armed):
+        if (ours is not None and status is not None and time.monotonic() - status.heartbeat_age_s > since
+                and (status.mode != ours or not status.armed)):
             why = f"the vehicle went to {status.mode}{'' if status.armed else ', disarmed'} (we had it in {ours})"
             with self._lock:
                 self._taken_over, self._our_mode = why, None
@@ -217,7 +222,7 @@ class MavlinkBackend(BackendBase):
     def _set_control(self, mode: str | None, keep_taken_over: bool = False) -> None:
         """`mode`: the vehicle is ours in that mode from now on (None: not under our control)."""
         with self._lock:
-            self._our_mode = mode
+            self._our_mode, self._ours_since = mode, time.monotonic()
             if not keep_taken_over:
                 self._taken_over = None
 

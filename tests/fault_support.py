@@ -20,7 +20,7 @@ from pose2drone.control.modes import Mode
 from pose2drone.types import Frame, GestureEvent, Setpoint, Telemetry
 from pose2drone.video.source import DEFAULT_READ_TIMEOUT_S, FrameSource, SourceStats
 
-FRAME_SIZE = (48, 64)  # the stand-in perception never looks at the pixels
+FRAME_SIZE = (48, 64)  # height, width: the stand-in perception never looks at the pixels
 # Slack for a loaded two-core machine on top of what a timing limit allows by design.
 SCHEDULING_SLACK_S = 0.15
 
@@ -38,8 +38,9 @@ class ScriptedCamera(FrameSource):
 
     live = True
 
-    def __init__(self, fps: float = 30.0, lag_s: float = 0.0) -> None:
+    def __init__(self, fps: float = 30.0, lag_s: float = 0.0, size: tuple[int, int] = FRAME_SIZE) -> None:
         self.fps = fps
+        self.size = size
         self.lag_s = lag_s
         self._closed = threading.Event()
         self._stalled = threading.Event()
@@ -68,7 +69,7 @@ class ScriptedCamera(FrameSource):
         self._next = max(self._next + 1, int((time.monotonic() - self._start) * self.fps))  # newest only
         captured = time.monotonic() - self.lag_s
         self.delivered.append(captured)
-        return Frame(np.zeros((*FRAME_SIZE, 3), np.uint8), captured, self._next)
+        return Frame(np.zeros((*self.size, 3), np.uint8), captured, self._next)
 
     @property
     def ended(self) -> bool:
@@ -131,20 +132,35 @@ def moving_for(spy: SpyBackend, seconds: float) -> Callable[[], bool]:
     return ready
 
 
+def make_flight(tmp_path: Path, config: Config, spy: SpyBackend, source: FrameSource, process: Callable, *,
+                duration_s: float, mode: Mode = Mode.FOLLOW, backend: str = "sim") -> Flight:
+    """The app, headless, taking off at once."""
+    options = FlightOptions(backend=backend, source="scripted", out_dir=tmp_path / "flight", mode=mode,
+                            takeoff=True, hud=False, duration_s=duration_s)
+    return Flight(config, options, backend=spy, source=source, process=process)  # type: ignore[arg-type]
+
+
 def fly(tmp_path: Path, config: Config, spy: SpyBackend, source: FrameSource, process: Callable, *,
         duration_s: float, mode: Mode = Mode.FOLLOW, backend: str = "sim",
         faults: tuple[Injection, ...] = ()) -> FlightResult:
-    """The app, headless, taking off at once, with the faults injected while it runs."""
-    options = FlightOptions(backend=backend, source="scripted", out_dir=tmp_path / "flight", mode=mode,
-                            takeoff=True, hud=False, duration_s=duration_s)
-    flight = Flight(config, options, backend=spy, source=source, process=process)  # type: ignore[arg-type]
+    """make_flight's flight, run with the faults injected while it flies."""
+    return run(make_flight(tmp_path, config, spy, source, process, duration_s=duration_s, mode=mode,
+                           backend=backend), faults)
+
+
+def run(flight: Flight, faults: tuple[Injection, ...] = (), limit_s: float = 60.0) -> FlightResult:
+    """flight.run() with the faults injected; a flight that has not returned after limit_s (a
+    deadlock) fails the test instead of hanging it."""
+    results: list[FlightResult] = []
+    runner = threading.Thread(target=lambda: results.append(flight.run()), name="flight", daemon=True)
     for fault in faults:
         fault.start()
-    try:
-        return flight.run()
-    finally:
-        for fault in faults:
-            fault.join(1.0)
+    runner.start()
+    runner.join(limit_s)
+    for fault in faults:
+        fault.join(1.0)
+    assert results, f"the flight did not return within {limit_s} s"
+    return results[0]
 
 
 def sends(spy: SpyBackend, after: float = -np.inf) -> list[tuple[float, Setpoint]]:

@@ -105,3 +105,23 @@ def test_perception_dead_for_good_lands_too() -> None:
     outs = [controller.step(k * DT, Observation(0.0, 0.0, 0.0, 200.0), [], FLYING) for k in range(int(25 / DT))]
     assert outs[int(1 / DT)].action is Action.HOVER
     assert [o.command for o in outs].count(Command.LAND) == 1
+
+
+def test_a_camera_that_stays_two_seconds_late_hovers_then_lands() -> None:
+    """Every frame shows the user, but 2 s late: nothing is acted on, and it ends as a lost user."""
+    controller = Loop(Mode.FOLLOW_GESTURE).controller
+    outs = [controller.step(k * DT, Observation(k * DT - 2.0, 0.0, 0.0, 200.0, GestureEvent("Up", k * DT - 2.0)),
+                            [], FLYING) for k in range(int(2.0 / DT), int(25 / DT))]
+    assert all(o.action is not Action.FLY and o.setpoint.is_zero for o in outs)
+    assert not [o.started for o in outs if o.started]
+    lands = [k for k, o in enumerate(outs) if o.command is Command.LAND]
+    assert len(lands) == 1 and "user lost" in outs[lands[0]].reason
+
+
+def test_started_autonomous_on_a_late_clock_the_user_has_time_to_appear() -> None:
+    """The app's clock is the monotonic one (hours in): autonomy counts from the first step."""
+    controller = Controller(Config(), mode=Mode.FOLLOW)
+    start = 10_000.0
+    outs = [controller.step(start + k * DT, Observation(start + k * DT), [], FLYING) for k in range(int(5 / DT))]
+    assert all(o.command is not Command.LAND for o in outs)
+    assert outs[-1].action is Action.HOVER and "user lost" in outs[-1].reason

@@ -3,6 +3,8 @@ a scripted user: the vehicle falls silent, reboots, refuses our mode, or a pilot
 
 from __future__ import annotations
 
+import time
+
 import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mav
 
@@ -36,6 +38,12 @@ def is_zero(msg: object) -> bool:
     return msg.vx == msg.vy == msg.vz == msg.yaw_rate == 0.0  # type: ignore[attr-defined]
 
 
+def under_control(harness: MavlinkHarness, spy: SpyBackend):
+    """Ready once the vehicle has flown our setpoints for a while, in our mode (OFFBOARD / GUIDED)."""
+    moving = moving_for(spy, 0.5)
+    return lambda: moving() and harness.fake.mode in ("OFFBOARD", "GUIDED") and any(harness.fake.velocity_ned)
+
+
 def follow(harness: MavlinkHarness, spy: SpyBackend, tmp_path, faults: tuple[Injection, ...] = (),
            duration_s: float = 20.0):
     return fly(tmp_path, CONFIG, spy, ScriptedCamera(), ScriptedPerson(), duration_s=duration_s,
@@ -49,7 +57,7 @@ def fault_texts(result) -> list[str]:
 def test_a_silent_vehicle_gets_zero_setpoints_and_the_app_stops_non_zero(tmp_path, record_property):
     with MavlinkHarness(Autopilot.PX4) as harness:
         spy = SpyBackend(harness.backend)
-        silence = Injection(moving_for(spy, 0.5), lambda: setattr(harness.fake, "silent", True))
+        silence = Injection(under_control(harness, spy), lambda: setattr(harness.fake, "silent", True))
         result = follow(harness, spy, tmp_path, (silence,))
 
         assert silence.t is not None
@@ -74,7 +82,6 @@ def reboot(harness: MavlinkHarness, autopilot: Autopilot, silent_s: float) -> No
     """Heartbeats stop; the autopilot comes back on the ground, disarmed, in its boot mode."""
     fake = harness.fake
     fake.silent = True
-    import time
     time.sleep(silent_s)
     with fake._lock:
         fake.armed, fake.down_m, fake.target_down_m = False, 0.0, None
@@ -88,7 +95,7 @@ def test_a_rebooted_vehicle_is_neither_rearmed_nor_commanded(tmp_path, autopilot
     with MavlinkHarness(autopilot) as harness:
         spy = SpyBackend(harness.backend)
         silent_s = 1.0
-        rebooting = Injection(moving_for(spy, 0.5), lambda: reboot(harness, autopilot, silent_s))
+        rebooting = Injection(under_control(harness, spy), lambda: reboot(harness, autopilot, silent_s))
         result = follow(harness, spy, tmp_path, (rebooting,))
 
         assert rebooting.t is not None
@@ -135,7 +142,7 @@ def test_a_pilot_taking_over_gets_no_more_commands_from_us(tmp_path, autopilot, 
             with harness.fake._lock:
                 harness.fake.custom_mode = custom
 
-        pilot = Injection(moving_for(spy, 0.5), take_over)
+        pilot = Injection(under_control(harness, spy), take_over)
         result = follow(harness, spy, tmp_path, (pilot,))
 
         assert pilot.t is not None

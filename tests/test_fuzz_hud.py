@@ -8,13 +8,13 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 import pytest
-from fakes.garbage import HudGarbageRig
+from fakes.garbage import HudGarbageRig, HudRequest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hud_stand_in import TOKEN
 
-FUZZ = settings(derandomize=True, max_examples=150, deadline=None)
+FUZZ = settings(derandomize=True, max_examples=250, deadline=None)
 
 # Raw bytes near HTTP, so http.server's parsing is reached, not only its first refusal.
 http_like = st.lists(
@@ -53,3 +53,12 @@ def test_a_well_formed_press_gets_through(rig):
     assert choose_first.key is not None
     rig.feed(choose_first.wire, choose_first)
     assert rig.hud.presses.keys[-1] == choose_first.key
+
+
+@pytest.mark.parametrize("length", ["+12", "1_2", "\u0661\u0662", "12.0", "0x0c"])
+def test_a_content_length_only_int_would_read_presses_nothing(rig, length):
+    """The server once took int()'s word for it: "+12" and "1_2" read as 12 and pressed the key."""
+    wire = (f"POST /api/key HTTP/1.1\r\nHost: 127.0.0.1:{rig.port}\r\nContent-Type: application/json\r\n"
+            + "".join(f"{name}: {value}\r\n" for name, value in rig.auth.items())
+            + f"Content-Length: {length}\r\n\r\n").encode() + b'{"key": "t"}'
+    rig.feed(wire, HudRequest(wire, key=None, refused=True))

@@ -59,7 +59,9 @@ class FlightLog:
     def __init__(self, path: Path, config: Config, meta: dict[str, str], flush_s: float = 0.5) -> None:
         self.path = Path(path)
         self._flush_s = flush_s
-        self._lock = threading.Lock()
+        # Re-entrant: the warning a write error logs comes straight back as an event through the
+        # app's warning tap, on the same thread, while the failed write still holds the lock.
+        self._lock = threading.RLock()
         self._failed: str | None = None
         self._closed = False
         self._file = open(self.path, "wb")

@@ -70,10 +70,12 @@ class Controller:
         self._t: float | None = None
         self._perception_t: float | None = None
         self._user_t: float | None = None
-        self._engaged_t: float | None = 0.0 if mode.autonomous else None
+        self._engaged_t: float | None = None  # when autonomy began (started autonomous: the first step)
         self._land_sent = False
 
     def step(self, t: float, observation: Observation | None, keys: Sequence[Key], telemetry: Telemetry) -> ControlOutput:
+        if self._t is None and self.modes.mode.autonomous:
+            self._engaged_t = t
         dt = 0.0 if self._t is None else max(0.0, t - self._t)
         self._t = t
         command, photo_key = self._keys(keys, t)
@@ -123,6 +125,10 @@ class Controller:
 
     def _observe(self, obs: Observation, t: float) -> tuple[str | None, bool]:
         self._perception_t = obs.t
+        if t - obs.t > self.config.safety.perception_timeout_s:
+            # A stale frame (a lagging camera): neither its gesture nor the user in it count, so a
+            # camera that stays late ends, as a lost user does, in a landing.
+            return None, False
         if obs.sees_user:
             self._user_t = obs.t
             # The speed filter is quick, so it takes only the readings the distance filter's gate passed.
@@ -130,8 +136,6 @@ class Controller:
                 self.user_speed.observe(obs.distance_cm, obs.t)  # type: ignore[arg-type]
         if obs.gesture is None or not self.modes.mode.takes_gestures:
             return None, False
-        if t - obs.t > self.config.safety.perception_timeout_s:
-            return None, False  # a gesture on a stale frame (a lagging camera) is never acted on
         return self._gesture(obs.gesture.name, obs.t)
 
     def _gesture(self, name: str, t: float) -> tuple[str | None, bool]:

@@ -175,7 +175,7 @@ HUD_EXTRA_HEADERS = [((), True), (("Connection: close",), True), (("Connection: 
 # (None: no well-formed length; the rest of a longer body is the next request).
 HUD_LENGTHS = [("{n}", lambda n: n), ("0{n}", lambda n: n), ("{n_less}", lambda n: max(n - 1, 0)),
                ("{n_more}", None), (None, None), ("-1", None), ("99999999999999999999", None), ("+{n}", None),
-               ("{n}.0", None), ("ten", None), ("{n}, {n}", None), ("1_{n}", None)]
+               ("{n}.0", None), ("ten", None), ("{n}, {n}", None), ("0_{n}", None)]
 HUD_BODY_KINDS = [("key", True), ("key_and_more", True), ("unknown_key", False), ("not_an_object", False),
                   ("raw", False), ("nested", False), ("padded", False)]  # fmt: skip
 HUD_UNKNOWN_KEYS: list[object] = ["x", "T", "", " t", "space ", 1, None, ["t"], {"key": "t"}]
@@ -321,12 +321,12 @@ class HudGarbageRig:
         self.auth = {} if token is None else {"X-Pose2drone-Token": token}
         self.errors = _ErrorRecords()
         logger = logging.getLogger("pose2drone.app.hud")
-        saved = logger.level, logger.propagate
+        self._stack.callback(logger.setLevel, logger.level)
+        self._stack.callback(setattr, logger, "propagate", logger.propagate)
+        self._stack.callback(logger.removeHandler, self.errors)
         logger.setLevel(logging.DEBUG)  # the server logs a loose exception at DEBUG (handle_error)
         logger.propagate = False  # and every request besides, which no other handler needs to see
         logger.addHandler(self.errors)
-        self._stack.callback(logger.removeHandler, self.errors)
-        self._stack.callback(lambda: (logger.setLevel(saved[0]), setattr(logger, "propagate", saved[1])))
 
     def request(self, pick: Callable[[Sequence[Any]], Any], blob: Callable[[int], bytes]) -> HudRequest:
         return hud_request(pick, blob, self.port, self.token)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import logging
+import re
 import select
 import socket
 import socketserver
@@ -33,6 +34,7 @@ PAGES = {"/": ("index.html", "text/html; charset=utf-8"), "/index.html": ("index
          "/hud.js": ("hud.js", "text/javascript; charset=utf-8"), "/hud.css": ("hud.css", "text/css; charset=utf-8")}
 CONTROL_PATHS = ("/api/key",)
 KEYS = frozenset(k.value for k in Key)
+DECIMAL = re.compile(r"-?[0-9]+")  # a negative length is refused as out of range, below
 MAX_BODY = 1024  # {"key": "space"} is 16 bytes
 MAX_CONNECTIONS = 32
 MAX_STREAMS = 8
@@ -186,11 +188,11 @@ class _Handler(BaseHTTPRequestHandler):
         if self.headers.get("Transfer-Encoding"):
             self._send_error(411, "send a Content-Length, not chunks")
             return None
-        try:
-            length = int(self.headers.get("Content-Length", ""))
-        except ValueError:
+        field = (self.headers.get("Content-Length") or "").strip(" \t")
+        if not DECIMAL.fullmatch(field):  # int() alone would take "+5", "1_0" and other digits than ASCII
             self._send_error(411, "Content-Length required")
             return None
+        length = int(field)
         if not 0 <= length <= MAX_BODY:
             self._send_error(413, f"body over {MAX_BODY} bytes")
             return None
