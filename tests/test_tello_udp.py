@@ -194,7 +194,7 @@ def test_emergency_overtakes_a_command_waiting_for_its_reply(tello: TelloHarness
 
     pending = threading.Thread(target=take_off)
     pending.start()
-    time.sleep(0.05)
+    assert tello.wait_for(lambda: b"takeoff" in tello.fake.commands(), 1.0)  # it waits for its reply now
     t0 = time.monotonic()
     tello.backend.emergency()
     assert tello.wait_for(lambda: b"emergency" in tello.fake.commands(), 0.5)

@@ -55,9 +55,14 @@ def run(args: argparse.Namespace) -> int:
     if args.distance == "truth":
         distance = NoisyTruth(config.sim.distance_noise, np.random.default_rng(config.sim.seed + 1))
     started = time.perf_counter()
+    package_log = logging.getLogger("pose2drone")
+    level = package_log.level
     if args.json:
-        logging.getLogger("pose2drone").setLevel(logging.ERROR)  # one JSON object on stdout, nothing else
-    trace = ClosedLoop(config, scenario, distance).run()
+        package_log.setLevel(logging.ERROR)  # one JSON object on stdout, nothing else
+    try:
+        trace = ClosedLoop(config, scenario, distance).run()
+    finally:
+        package_log.setLevel(level)  # run in-process (tests), the caller's logging stays as it was
     wall_s = time.perf_counter() - started
     target = config.follow.target_distance_cm
     steady = steady_mask(trace, ENGAGE_AT_S + SETTLE_S)
