@@ -42,7 +42,7 @@ def crashing(process, after: int):
     return run, seen
 
 
-def test_a_crashed_perception_worker_holds_then_lands_and_exits_non_zero(tmp_path, photos):
+def test_a_crashed_perception_worker_holds_then_lands_and_exits_non_zero(tmp_path, photos, record_property):
     config = load_config()
     spy = SpyBackend(WallClockSim(config))
     process, seen = crashing(default_pipeline(config), CRASH_AFTER_FRAMES)
@@ -56,6 +56,8 @@ def test_a_crashed_perception_worker_holds_then_lands_and_exits_non_zero(tmp_pat
     assert holds and lands and holds[0][0] < lands[0][0]
     assert holds[0][0] - crash_t < 0.2  # the hold follows the crash within a few control ticks
     assert lands[0][0] - holds[0][0] == pytest.approx(config.app.fault_hold_s, abs=0.15)
+    record_property("hold_after_s", round(holds[0][0] - crash_t, 3))
+    record_property("land_after_s", round(lands[0][0] - crash_t, 3))
     assert all(s.is_zero for t, _, s in spy.named("send") if t > crash_t + 0.1)
     assert spy.inner.sim.drone.phase is FlightPhase.GROUNDED
 
