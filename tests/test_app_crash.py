@@ -67,23 +67,38 @@ def test_a_crashed_perception_worker_holds_then_lands_and_exits_non_zero(tmp_pat
     assert any(e["kind"] == "fault" and "perception worker crashed" in e["text"] for e in logged.events)
 
 
-def test_a_killed_process_leaves_a_log_with_all_but_the_last_second(tmp_path, photos):
-    out = tmp_path / "flight"
+def fly_and_signal(out: Path, photos: Path, sig: int) -> tuple[subprocess.Popen, float, str]:
+    """`pose2drone fly` in a child process, signalled 2 s into its flight: (child, when, stderr)."""
     command = [sys.executable, "-m", "pose2drone.cli", "fly", "--backend", "sim", "--source", str(photos),
                "--mode", "follow", "--takeoff", "--no-hud", "--fps", "15", "--repeat", "15", "--loops", "0",
                "--out", str(out)]
-    child = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=os.environ.copy())
+    child = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=os.environ.copy())
     try:
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline and not _frames_logged(out / "flight.mcap"):
             time.sleep(0.5)
         time.sleep(2.0)
-        killed_at = time.monotonic()  # CLOCK_MONOTONIC: the same clock as the child's timestamps
-        child.send_signal(signal.SIGKILL)
-        child.wait(10)
+        signalled_at = time.monotonic()  # CLOCK_MONOTONIC: the same clock as the child's timestamps
+        child.send_signal(sig)
+        _, stderr = child.communicate(timeout=30)
     finally:
         if child.poll() is None:
             child.kill()
+    return child, signalled_at, stderr.decode(errors="replace")
+
+
+def test_ctrl_c_holds_then_lands_and_exits_non_zero_with_the_reason(tmp_path, photos):
+    child, _, stderr = fly_and_signal(tmp_path / "flight", photos, signal.SIGINT)
+    assert child.returncode == 130 and "interrupted (Ctrl-C)" in stderr
+    logged = read_log(tmp_path / "flight" / "flight.mcap")
+    assert logged.complete
+    commands = [e["text"] for e in logged.events if e["kind"] == "command"]
+    assert commands[-2:] == ["hold", "land"]
+
+
+def test_a_killed_process_leaves_a_log_with_all_but_the_last_second(tmp_path, photos):
+    out = tmp_path / "flight"
+    child, killed_at, _ = fly_and_signal(out, photos, signal.SIGKILL)
     assert child.returncode == -signal.SIGKILL
     logged = read_log(out / "flight.mcap")
     assert not logged.complete
