@@ -91,7 +91,7 @@ class HudFeed:
     """Frames in (offer), JPEGs out (next_jpeg); state in (set_state), JSON out (state_json).
     A server counts its video viewers with `watching()`: without any, nothing is drawn or encoded."""
 
-    def __init__(self, jpeg_quality: int = 75, max_fps: float = 25.0) -> None:
+    def __init__(self, jpeg_quality: int = 75, max_fps: float = 30.0) -> None:
         if not 1 <= jpeg_quality <= 100:
             raise ValueError(f"jpeg_quality: expected 1..100, got {jpeg_quality}")
         if max_fps <= 0:
