@@ -126,7 +126,7 @@ def main() -> int:
     for label, r in (("1 person (tracked)", one), ("3 people", many)):
         print(f"  {label:19s} median {r['median_ms']:6.1f} ms  p95 {r['p95_ms']:6.1f} ms  "
               f"{r['fps']:6.1f} FPS  detector {100 * r['detector_share']:4.1f}%  people/frame {r['people_mean']:.2f}")
-    print(f"  targets: 1 person >= 30 FPS and p95 <= 45 ms; 3 people >= 15 FPS")
+    print("  targets: 1 person >= 30 FPS and p95 <= 45 ms; 3 people >= 15 FPS")
     if reference:
         print(f"  mediapipe Pose     median {reference['median_ms']:6.1f} ms  {reference['fps']:6.1f} FPS  "
               f"ratio {one['fps'] / reference['fps']:.2f}x")

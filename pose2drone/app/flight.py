@@ -26,7 +26,6 @@ from __future__ import annotations
 import dataclasses
 import logging
 import secrets
-import threading
 import time
 from collections import deque
 from collections.abc import Callable
@@ -37,6 +36,7 @@ from bridges.base import Backend, BackendError
 from pose2drone.app.backends import make_backend
 from pose2drone.app.flight_log import FlightLog
 from pose2drone.app.hud.feed import HudFeed
+from pose2drone.app.hud.guard import is_loopback
 from pose2drone.app.hud.server import HudServer
 from pose2drone.app.hud_state import hud_state
 from pose2drone.app.keys import KeyInbox
@@ -48,7 +48,7 @@ from pose2drone.app.warning_tap import WarningTap
 from pose2drone.app.workers import CommandRunner, PerceptionWorker
 from pose2drone.config import Config
 from pose2drone.control.controller import Controller, ControlOutput
-from pose2drone.control.modes import Command, Mode
+from pose2drone.control.modes import Command, Key, Mode
 from pose2drone.control.safety import Action
 from pose2drone.perception.identity.face import FaceEmbedder
 from pose2drone.perception.identity.templates import load_templates
@@ -58,7 +58,6 @@ from pose2drone.video.source import FrameSource
 
 log = logging.getLogger(__name__)
 
-LOOPBACK_HOSTS = frozenset({"127.0.0.1", "localhost", "::1"})
 # How long landing may take before the app gives up waiting and exits anyway.
 LAND_WAIT_S = 30.0
 # How long a stop waits for a lost link to come back before it leaves the vehicle to its own
@@ -234,7 +233,7 @@ class Flight:
         app = self.config.app
         host = self.options.hud_host or app.hud_host
         port = app.hud_port if self.options.hud_port is None else self.options.hud_port
-        token = None if host in LOOPBACK_HOSTS else secrets.token_urlsafe(18)
+        token = None if is_loopback(host) else secrets.token_urlsafe(18)
         self.feed = HudFeed(app.hud_jpeg_quality)
         self.server = HudServer(host, port, self.feed, self.press, token)
         self.server.start()
@@ -406,7 +405,7 @@ class Flight:
 
     def _operator_keys(self) -> None:
         for key in self.keys.drain():
-            if key.value in ("l", "esc"):
+            if key in (Key.LAND, Key.QUIT):
                 self.runner.submit("land", self.backend.land)
                 self._quit = True
 

@@ -16,7 +16,7 @@ import time
 from dataclasses import dataclass
 
 from bridges.tello_protocol import RC_LIMIT, FullScale
-from fakes.loopback import LOOPBACK, LoopbackEndpoint
+from fakes.loopback import LoopbackEndpoint
 
 
 

@@ -33,7 +33,7 @@ from bridges.mavlink_protocol import (
     mode_name,
     px4_custom_mode,
 )
-from fakes.loopback import LOOPBACK, LoopbackEndpoint
+from fakes.loopback import LoopbackEndpoint
 
 HOME_AMSL_M = 488.0
 CLIMB_MPS = 5.0
