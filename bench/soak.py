@@ -125,7 +125,7 @@ def main() -> int:
     t = np.array([s[0] for s in late])
     rss = np.array([s[1] for s in late])
     slope_mb_per_s = float(np.polyfit(t, rss, 1)[0]) if len(late) >= 2 else float("nan")
-    warnings = Counter(w["text"].split(":")[0] for w in summary["warnings"])
+    warnings = Counter(w["text"] for w in summary["warnings"])
     figures = {
         "minutes": round(result.duration_s / 60.0, 1),
         "frames": result.frames,
@@ -139,7 +139,7 @@ def main() -> int:
         "fds_end_of_flight": samples[-1][3],
         "fds_end": fds_end,
         "warnings": len(summary["warnings"]),
-        "warnings_by_source": dict(warnings),
+        "warnings_by_text": dict(warnings),
         "faults": [f["text"] for f in summary["faults"]],
         "gestures_executed": summary["gestures_executed"],
         "exit_reason": result.reason,
