@@ -58,23 +58,28 @@ class Operator(threading.Thread):
         super().__init__(daemon=True)
         parts = urlsplit(url)
         self.flight, self.stop = flight, stop
-        self.connection = http.client.HTTPConnection(parts.hostname or "127.0.0.1", parts.port or 80, timeout=5)
+        self.host, self.port = parts.hostname or "127.0.0.1", parts.port or 80
         self.origin = f"http://{parts.hostname}:{parts.port}"
         self.presses = 0
+        self.refused = 0
 
     def press(self, key: str) -> None:
-        self.connection.request("POST", "/api/key", json.dumps({"key": key}).encode(),
-                                {"Content-Type": "application/json", "Origin": self.origin})
-        self.connection.getresponse().read()
-        self.presses += 1
+        """One request on its own connection, as a page's fetch after a pause would open one (the
+        HUD closes idle connections)."""
+        connection = http.client.HTTPConnection(self.host, self.port, timeout=5)
+        try:
+            connection.request("POST", "/api/key", json.dumps({"key": key}).encode(),
+                               {"Content-Type": "application/json", "Origin": self.origin})
+            if connection.getresponse().status == 200:
+                self.presses += 1
+            else:
+                self.refused += 1
+        except (OSError, http.client.HTTPException):
+            self.refused += 1  # the app closed the HUD: the flight is over
+        finally:
+            connection.close()
 
     def run(self) -> None:
-        try:
-            self._operate()
-        except (OSError, http.client.HTTPException):
-            pass  # the app closed the HUD: the flight is over
-
-    def _operate(self) -> None:
         next_swap = time.monotonic() + 60.0
         while not self.stop.wait(OPERATOR_EVERY_S):
             for _ in range(15):
@@ -110,8 +115,11 @@ def main() -> int:
             while not stop.wait(SAMPLE_S):
                 samples.append((time.monotonic() - started, *process_figures()))
 
+        operators: list[Operator] = []
+
         def on_hud(url: str) -> None:
-            helpers.extend([Viewer(url), Operator(flight, url, stop), threading.Thread(target=sample, daemon=True)])
+            operators.append(Operator(flight, url, stop))
+            helpers.extend([Viewer(url), operators[0], threading.Thread(target=sample, daemon=True)])
             for helper in helpers:
                 helper.start()
 
@@ -120,7 +128,9 @@ def main() -> int:
         helpers[0].stop.set()  # type: ignore[attr-defined]
         time.sleep(1.0)
         _, threads_end, fds_end = process_figures()
-        summary = summarize(read_log(result.log_path))
+        flight_log = read_log(result.log_path)
+        summary = summarize(flight_log)
+        flown = [tick["telemetry"]["in_air"] for tick in flight_log.ticks]
     late = [s for s in samples if s[0] >= WARMUP_S] or samples
     t = np.array([s[0] for s in late])
     rss = np.array([s[1] for s in late])
@@ -142,6 +152,10 @@ def main() -> int:
         "warnings_by_text": dict(warnings),
         "faults": [f["text"] for f in summary["faults"]],
         "gestures_executed": summary["gestures_executed"],
+        "key_presses": operators[0].presses if operators else 0,
+        "key_presses_refused": operators[0].refused if operators else 0,
+        "min_battery_pct": summary["min_battery_pct"],
+        "air_share": round(sum(1 for tick in flown if tick) / max(1, len(flown)), 3),
         "exit_reason": result.reason,
         "targets": {"rss_growth_mb_per_10min": 5.0},
     }
