@@ -12,10 +12,7 @@ from pose2drone.types import Telemetry
 def hud_state(out: ControlOutput, telemetry: Telemetry, record: FrameRecord | None, *, backend: str, fps: float,
               latency_ms: float | None, last_gesture: dict | None, warnings: list[str], photo: dict | None,
               fault: str | None) -> dict[str, Any]:
-    frame = None
-    if record is not None:
-        frame = record.to_json()
-        del frame["skeletons"]  # drawn into the video; the page needs only the rest
+    frame = None if record is None else record.to_json(skeletons=False)
     return {
         "t": out.setpoint.t, "backend": backend, "mode": out.mode.value, "action": out.action.value,
         "reason": out.reason, "maneuver": out.maneuver,

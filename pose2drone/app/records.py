@@ -109,11 +109,12 @@ class FrameRecord:
     distance: Distance | None
     observation: Observation  # what the controller reads
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self, skeletons: bool = True) -> dict[str, Any]:
+        """skeletons=False: without them (the HUD draws them into the video instead)."""
         d = self.distance
         return {
             "index": self.index, "t": self.t, "done_t": self.done_t, "width": self.width, "height": self.height,
-            "skeletons": [skeleton_json(s) for s in self.skeletons],
+            **({"skeletons": [skeleton_json(s) for s in self.skeletons]} if skeletons else {}),
             "user": user_json(self.user), "view": self.view,
             "arms": list(self.arms) if self.arms else None,
             "forming": None if self.forming is None else vars(self.forming).copy(),
