@@ -16,7 +16,7 @@ import types
 import djitellopy.tello as djitellopy
 import pytest
 from fakes.fake_tello import FakeTello
-from fakes.loopback import LOOPBACK, free_udp_port
+from fakes.loopback import LOOPBACK, free_udp_port, free_udp_ports
 from fakes.fake_vehicle import FakeVehicle
 from fakes.harnesses import MavlinkHarness, TelloHarness
 from mavsdk import ComponentType, Configuration, Mavsdk
@@ -46,14 +46,14 @@ def split(datagrams: list[bytes]) -> tuple[list[bytes], list[bytes]]:
 
 
 def fly_djitellopy(monkeypatch: pytest.MonkeyPatch) -> list[bytes]:
-    state_port = free_udp_port()
     monkeypatch.setattr(djitellopy, "socket", types.SimpleNamespace(
         socket=LoopbackSocket, AF_INET=socket.AF_INET, SOCK_DGRAM=socket.SOCK_DGRAM))  # fmt: skip
     monkeypatch.setattr(djitellopy, "threads_initialized", False)
-    monkeypatch.setattr(djitellopy.Tello, "CONTROL_UDP_PORT", free_udp_port())
-    monkeypatch.setattr(djitellopy.Tello, "STATE_UDP_PORT", state_port)
     monkeypatch.setattr(djitellopy.Tello, "RESPONSE_TIMEOUT", 1)
-    with FakeTello(state_port=state_port, scale=TelloHarness.scale) as fake:
+    with FakeTello(state_port=0, scale=TelloHarness.scale) as fake:
+        control_port, fake.state_port = free_udp_ports(2)
+        monkeypatch.setattr(djitellopy.Tello, "CONTROL_UDP_PORT", control_port)
+        monkeypatch.setattr(djitellopy.Tello, "STATE_UDP_PORT", fake.state_port)
         tello = djitellopy.Tello(host=LOOPBACK)
         tello.address = (LOOPBACK, fake.port)  # its own port is the default; the fake's is not
         tello.connect()
@@ -146,8 +146,9 @@ FIELDS = ("coordinate_frame", "type_mask", "vx", "vy", "vz", "yaw_rate", "target
 
 
 def test_mavsdk_discovers_the_fake_px4_and_sends_the_same_body_velocity_as_our_bridge() -> None:
-    port = free_udp_port()
-    with FakeVehicle(Autopilot.PX4, peers=[(LOOPBACK, port)]) as fake:
+    with FakeVehicle(Autopilot.PX4) as fake:
+        port = free_udp_port()
+        fake.add_peer((LOOPBACK, port))
         is_autopilot, reference = mavsdk_setpoints(fake, port)
     ours = bridge_setpoints()
     assert is_autopilot

@@ -38,8 +38,9 @@ def config_file(tmp_path: Path) -> str:
 
 
 def sitl_check(tmp_path: Path, autopilot: Autopilot, capsys: pytest.CaptureFixture[str], fake_setup=None):  # type: ignore[no-untyped-def]
-    port = free_udp_port()
-    with FakeVehicle(autopilot, peers=[(LOOPBACK, port)]) as fake:
+    with FakeVehicle(autopilot) as fake:
+        port = free_udp_port()
+        fake.add_peer((LOOPBACK, port))
         if fake_setup:
             fake_setup(fake)
         code = main(["--config", config_file(tmp_path), "sitl-check", "--backend", autopilot.value,
@@ -69,8 +70,9 @@ def test_a_refused_step_fails_lands_and_skips_the_rest(tmp_path: Path, capsys) -
 
 
 def test_the_wrong_autopilot_fails_at_connect(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
-    port = free_udp_port()
-    with FakeVehicle(Autopilot.ARDUPILOT, peers=[(LOOPBACK, port)]):
+    with FakeVehicle(Autopilot.ARDUPILOT) as fake:
+        port = free_udp_port()
+        fake.add_peer((LOOPBACK, port))
         code = main(["--config", config_file(tmp_path), "sitl-check", "--backend", "px4",
                      "--connect", f"udpin:{LOOPBACK}:{port}", *FAST])  # fmt: skip
     report = json.loads(capsys.readouterr().out)

@@ -7,7 +7,7 @@ import tomllib
 
 import pytest
 from fakes.harnesses import TelloHarness
-from fakes.loopback import free_udp_port
+from fakes.loopback import free_udp_ports
 
 from bridges.tello_calibration import CalibrationPlan, calibrate
 from bridges.tello_protocol import FullScale
@@ -103,9 +103,10 @@ def test_rc_limit_must_be_a_stick_value(tmp_path, bad) -> None:
 
 def test_no_tello_answering_is_one_line_and_exit_1(tmp_path, capsys) -> None:
     path = tmp_path / "config.toml"
-    path.write_text(f'[tello]\nlocal_host = "127.0.0.1"\nstate_port = {free_udp_port()}\n'
+    state_port, nobody = free_udp_ports(2)
+    path.write_text(f'[tello]\nlocal_host = "127.0.0.1"\nstate_port = {state_port}\n'
                     "connect_timeout_s = 0.2\nretries = 0\n")  # fmt: skip
-    code = main(["--config", str(path), "calibrate", "--backend", "tello", "--connect", f"127.0.0.1:{free_udp_port()}"])
+    code = main(["--config", str(path), "calibrate", "--backend", "tello", "--connect", f"127.0.0.1:{nobody}"])
     err = capsys.readouterr().err.strip()
     assert code == 1 and len(err.splitlines()) == 1 and "did not enter SDK mode" in err
     assert "calibrated_on" not in path.read_text()  # nothing written

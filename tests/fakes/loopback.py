@@ -8,11 +8,23 @@ import threading
 LOOPBACK = "127.0.0.1"
 
 
+def free_udp_ports(count: int) -> list[int]:
+    """Distinct loopback UDP ports free right now (for a client's ports, fixed before it binds).
+
+    Probe after the fakes bound theirs: a port probed first could be handed to a fake's bind(0).
+    """
+    probes = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(count)]
+    try:
+        for probe in probes:  # held together, so no two probes can return the same port
+            probe.bind((LOOPBACK, 0))
+        return [probe.getsockname()[1] for probe in probes]
+    finally:
+        for probe in probes:
+            probe.close()
+
+
 def free_udp_port() -> int:
-    """A loopback UDP port free right now (for the client's state port, fixed before it binds)."""
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
-        probe.bind((LOOPBACK, 0))
-        return probe.getsockname()[1]
+    return free_udp_ports(1)[0]
 
 
 class LoopbackEndpoint:
