@@ -260,6 +260,9 @@ class GestureProfile(Section):
     # way elsewhere is not one (None = off).
     max_hold_motion: float | None = setting(None, POSITIVE)
     hold_window_s: float = setting(0.3, POSITIVE)
+    # The neck is the shoulders' midpoint: with one of the three unseen, take it from the other two
+    # (a single dropped joint then costs no gesture).
+    complete_shoulders: bool = False
 
 
 @dataclass(frozen=True)
@@ -284,7 +287,10 @@ class LooseGestureProfile(GestureProfile):
     - limbs seen end-on (pointing at the camera) do not count: an upper arm under 0.4 shoulder
       widths (face on ~0.85), a side arm under 2 nose-to-neck lengths (in profile ~3);
     - a gesture is held: within 0.3 s no elbow or wrist moved more than 0.15 body sizes (pose
-      noise of 0.5% of the height stays under 0.1; sweeping from one pose to another does not).
+      noise of 0.5% of the height stays under 0.1; sweeping from one pose to another does not),
+      and each was seen 0.3 s ago (a body rising from a bend shows its arms already in a shape);
+    - one dropped point of the shoulder line (neck, shoulders) is put back from the other two:
+      with a 0.2% drop rate per joint the seven a gesture needs lose ~1.4% of frames otherwise.
     """
 
     straight_deg: tuple[float, ...] = setting((130.0, 230.0), ANGLES)
@@ -297,6 +303,7 @@ class LooseGestureProfile(GestureProfile):
     min_hand_out: float | None = setting(0.35, NOT_NEGATIVE)
     min_hand_up_out: float | None = setting(0.1, NOT_NEGATIVE)
     max_hold_motion: float | None = setting(0.15, POSITIVE)
+    complete_shoulders: bool = True
 
 
 @dataclass(frozen=True)

@@ -8,8 +8,10 @@ from gesture_skeletons import ARM_SHAPES, skeleton
 
 from pose2drone.config import GestureConfig, GestureProfile
 from pose2drone.gestures.arm_state import ArmSide, ArmState, classify_arm, in_interval
+from pose2drone.gestures.classifier import GestureClassifier
 from pose2drone.gestures.geometry import trusted_points
-from pose2drone.types import Joint, Skeleton
+from pose2drone.gestures.table import GestureTable
+from pose2drone.types import Joint, Skeleton, View
 
 PAPER = GestureConfig().paper
 DEFAULT = GestureConfig().default
@@ -141,3 +143,22 @@ def test_nan_and_empty_input_give_none():
     zeros = Skeleton(xy=np.zeros((18, 2)), confidence=np.ones(18))  # every joint on one pixel
     for sk in (nan, zeros):
         assert state(sk) is ArmState.NONE and state(sk, profile=DEFAULT) is ArmState.NONE
+
+
+@pytest.mark.parametrize("dropped", [Joint.NECK, Joint.R_SHOULDER, Joint.L_SHOULDER])
+def test_the_default_puts_back_one_dropped_point_of_the_shoulder_line(dropped):
+    """The neck is the shoulders' midpoint: one of the three dropped follows from the other two
+    (the default reads Up on; the paper's rules, which lack that, lose the gesture)."""
+    up = skeleton(right="forearm_up", left="forearm_up")
+    confidence = up.confidence.copy()
+    confidence[dropped] = 0.0
+    one_dropped = Skeleton(xy=up.xy, confidence=confidence)
+    confidence = confidence.copy()
+    confidence[Joint.NECK if dropped != Joint.NECK else Joint.R_SHOULDER] = 0.0
+    two_dropped = Skeleton(xy=up.xy, confidence=confidence)
+    table = GestureTable.load()
+    default, paper = GestureClassifier(DEFAULT, table, 0.1), GestureClassifier(PAPER, table, 0.1)
+    assert default.classify(up, View.FRONT) == paper.classify(up, View.FRONT) == "Up"
+    assert default.classify(one_dropped, View.FRONT) == "Up"
+    assert paper.classify(one_dropped, View.FRONT) is None
+    assert default.classify(two_dropped, View.FRONT) is None  # nothing to take it from

@@ -86,10 +86,12 @@ def test_no_gesture_pairs_stay_silent(profile):
         assert classifier(profile).classify(skeleton(right=right, left=left), View.FRONT) is None
 
 
+@pytest.mark.parametrize("profile", list(PROFILES))
 @pytest.mark.parametrize("joint", [Joint.NECK, Joint.L_ELBOW, Joint.R_WRIST, Joint.L_SHOULDER])
-def test_missing_joint_gives_no_gesture(joint):
-    sk = skeleton(right="forearm_up", left="forearm_up", unseen=(joint,))
-    assert classifier().classify(sk, ViewEstimator(ViewConfig()).estimate(sk)) is None
+def test_missing_joint_gives_no_gesture(joint, profile):
+    unseen = (joint,) if profile == "paper" or joint in (Joint.L_ELBOW, Joint.R_WRIST) else (joint, Joint.R_SHOULDER)
+    sk = skeleton(right="forearm_up", left="forearm_up", unseen=unseen)  # the default puts back one of the shoulder line
+    assert classifier(profile).classify(sk, ViewEstimator(ViewConfig()).estimate(sk)) is None
 
 
 def test_nan_skeleton_gives_no_gesture_in_every_view():

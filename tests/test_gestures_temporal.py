@@ -104,6 +104,18 @@ def test_default_profile_waits_for_a_held_pose():
     assert fired_paper and fired_paper[0] < 12
 
 
+def test_default_profile_waits_until_arms_that_came_into_view_were_seen_still():
+    """A body rising into view (standing up from a bend) shows arms already in a gesture's shape:
+    not held until they were seen for the hold window."""
+    r = GestureRecognizer(GestureConfig())
+    unseen = UP.xy.copy()
+    unseen[[3, 4, 6, 7]] = np.nan  # elbows and wrists out of view
+    frames = [Skeleton(xy=unseen, confidence=UP.confidence)] * 10 + [UP] * 30
+    fired = [k for k, sk in enumerate(frames) if r.update(user(sk), View.FRONT, k / 30) is not None]
+    window = round(GestureConfig().default.hold_window_s * 30)
+    assert fired and 10 + window <= fired[0] <= 10 + window + 3
+
+
 def test_default_profile_switching_gestures_waits_for_the_hold_window():
     r = GestureRecognizer(GestureConfig())
     frames = [UP] * 3 + [CHEESE] * 20

@@ -21,6 +21,22 @@ def torso_down(points: list[Point]) -> Point | None:
     return sum(p[0] for p in hips) / len(hips) - neck[0], sum(p[1] for p in hips) / len(hips) - neck[1]
 
 
+def with_shoulder_line(points: list[Point]) -> list[Point]:
+    """The points with a missing neck or shoulder put back from the other two (the neck is the
+    shoulders' midpoint, in OpenPose's skeleton and ours); unchanged unless exactly one is missing."""
+    right, left, neck = points[Joint.R_SHOULDER], points[Joint.L_SHOULDER], points[Joint.NECK]
+    missing = [math.isnan(p[0]) for p in (right, left, neck)]
+    if sum(missing) != 1:
+        return points
+    completed = list(points)
+    if missing[2]:
+        completed[Joint.NECK] = ((right[0] + left[0]) / 2.0, (right[1] + left[1]) / 2.0)
+    else:
+        seen = left if missing[0] else right
+        completed[Joint.R_SHOULDER if missing[0] else Joint.L_SHOULDER] = (2.0 * neck[0] - seen[0], 2.0 * neck[1] - seen[1])
+    return completed
+
+
 def shoulder_width(points: list[Point]) -> float:
     """NaN unless both shoulders are seen (then a missing torso ratio never vetoes)."""
     return norm(sub(points[Joint.R_SHOULDER], points[Joint.L_SHOULDER]))
@@ -52,7 +68,11 @@ class GestureClassifier:
 
     def arm_states(self, skeleton: Skeleton) -> tuple[ArmState, ArmState]:
         """(the person's right arm, left arm)."""
-        return self._arm_states(trusted_points(skeleton, self.min_confidence))
+        return self._arm_states(self._points(skeleton))
+
+    def _points(self, skeleton: Skeleton) -> list[Point]:
+        points = trusted_points(skeleton, self.min_confidence)
+        return with_shoulder_line(points) if self.profile.complete_shoulders else points
 
     def _arm_states(self, points: list[Point]) -> tuple[ArmState, ArmState]:
         return classify_arm(points, ArmSide.RIGHT, self.profile), classify_arm(points, ArmSide.LEFT, self.profile)
@@ -61,7 +81,7 @@ class GestureClassifier:
         return self.read(skeleton, view).gesture
 
     def read(self, skeleton: Skeleton, view: View) -> Reading:
-        points = trusted_points(skeleton, self.min_confidence)
+        points = self._points(skeleton)
         arms = self._arm_states(points)
         return Reading(self._gesture(points, view, arms), arms)
 

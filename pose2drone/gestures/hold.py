@@ -23,8 +23,8 @@ def body_size_px(points: list[Point]) -> float:
 
 
 class HoldCheck:
-    """Held when no elbow or wrist (seen both now and `window_s` ago) moved more than
-    `max_motion` body sizes since then (None: always held). The window is in seconds, not
+    """Held when every elbow and wrist seen now was seen `window_s` ago too and moved no more
+    than `max_motion` body sizes since then (None: always held). The window is in seconds, not
     frames: a slow sweep shows against pose noise only over a few tenths of a second."""
 
     def __init__(self, window_s: float, max_motion: float | None) -> None:
@@ -45,8 +45,13 @@ class HoldCheck:
         self._history.append((t, [points[j] for j in ARM_ENDS]))
         while len(self._history) > 1 and self._history[1][0] <= t - self.window_s:
             self._history.popleft()
-        moved = [norm(sub(now, then)) for now, then in zip(self._history[-1][1], self._history[0][1])]
-        moved = [m for m in moved if not math.isnan(m)]
+        moved = []
+        for now, then in zip(self._history[-1][1], self._history[0][1]):
+            if math.isnan(now[0]):
+                continue
+            if math.isnan(then[0]):
+                return False  # it came into view within the window: not yet seen still for it
+            moved.append(norm(sub(now, then)))
         size = body_size_px(points)
         if not moved or math.isnan(size):
             return True  # nothing to judge by
