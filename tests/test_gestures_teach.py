@@ -79,6 +79,13 @@ def test_the_taught_gesture_reads_a_new_take_of_the_pose_and_not_everyday_motion
     assert np.mean([taught.reads(s, v, 0.1) for s, v in session.everyday]) <= 0.01
 
 
+def test_a_recording_without_everyday_motion_is_taught_from_the_synthetic_negatives(session: Session) -> None:
+    """A file source without --everyday gives no frames of the user's own motion."""
+    alone = teach(SALUTE.name, SALUTE.action, "any", session.demo, [], CONFIG, TABLE)
+    held_out = demonstration(SALUTE, session.body, np.random.default_rng(12), 1.0, headings_deg=(-10.0, 20.0))
+    assert np.mean([alone.reads(s, v, 0.1) for s, v in held_out]) >= 0.9
+
+
 @pytest.mark.parametrize("table_gesture", ["Up", "Cheese", "Left"])
 def test_teaching_a_table_gesture_is_refused_naming_it(session: Session, table_gesture: str) -> None:
     demo = demonstration(TABLE.entry(table_gesture), session.body, np.random.default_rng(5), 1.0)

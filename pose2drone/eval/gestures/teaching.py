@@ -16,8 +16,9 @@ from pose2drone.config import Config, GestureConfig
 from pose2drone.errors import UserError
 from pose2drone.eval.gestures.learning import TrainSpec, train_model
 from pose2drone.eval.gestures.synthetic import everyday_samples, everyday_stream, gesture_samples
-from pose2drone.gestures.keypoints import UPPER_BODY, features, mirrored
+from pose2drone.gestures.keypoints import FEATURES, UPPER_BODY, features, mirrored
 from pose2drone.gestures.profiles import frame_classifier
+from pose2drone.gestures.recognizer import GestureRecognizer
 from pose2drone.gestures.table import NO_GESTURE, GestureTable
 from pose2drone.gestures.taught import TaughtGesture, check_action, pose_view, view_allows
 from pose2drone.perception.view import ViewEstimator
@@ -58,11 +59,16 @@ class TeachSizes:
     model_collision_share: float = 0.05
     check_per_table_gesture: int = 100
     min_recall: float = 0.8  # of the demonstration itself, else the pose is too close to everyday motion
+    # Hard negatives: a fresh draw of everyday motion, many times the first's, is read by the first
+    # model; what it takes for the gesture (a shelf reached at an angle) is trained on again, weighted.
+    mining_stream_s: float = 600.0
+    mining_per_everyday_pose: int = 200
+    hard_negative_weight: int = 5
 
 
 def _rows(seen: Sequence[Seen], min_confidence: float) -> np.ndarray:
     rows = [r for r in (features(s, pose_view(v), min_confidence) for s, v in seen) if r is not None]
-    return np.array(rows, dtype=np.float32).reshape(len(rows), -1)
+    return np.array(rows, dtype=np.float32).reshape(len(rows), FEATURES)  # (0, FEATURES) for none
 
 
 def _synthetic(table: GestureTable, views: ViewEstimator, rng: np.random.Generator,
@@ -72,6 +78,22 @@ def _synthetic(table: GestureTable, views: ViewEstimator, rng: np.random.Generat
     everyday = [(s, views.estimate(s)) for _, s in everyday_samples(sizes.per_everyday_pose, rng)]
     everyday += [(s, views.estimate(s)) for _, s in everyday_stream(sizes.everyday_stream_s, sizes.fps, rng)]
     return gestures, everyday
+
+
+def _hard_negatives(taught: TaughtGesture, config: GestureConfig, table: GestureTable, views: ViewEstimator,
+                    rng: np.random.Generator, sizes: TeachSizes) -> np.ndarray:
+    """Rows of a fresh draw of synthetic everyday motion the taught gesture reads as itself: still
+    poses, and the stream's frames the recogniser would count (held, so not the passing moments
+    of a blend from one pose to another, which may truly be the pose)."""
+    stills = [(s, views.estimate(s)) for _, s in everyday_samples(sizes.mining_per_everyday_pose, rng)]
+    hard = [(s, v) for s, v in stills if taught.reads(s, v, config.joint_min_confidence)]
+    recognizer = GestureRecognizer(config, table, taught=[taught])
+    for k, (t, s) in enumerate(everyday_stream(sizes.mining_stream_s, sizes.fps, rng)):
+        v = views.estimate(s)
+        recognizer.update_skeleton(s, v, t, k)
+        if recognizer.current == taught.name:
+            hard.append((s, v))
+    return _rows(hard, config.joint_min_confidence)
 
 
 def _rule_collision(name: str, demo: Sequence[Seen], config: GestureConfig, table: GestureTable,
@@ -149,6 +171,11 @@ def teach(name: str, action: str, view_rule: str, demo: Sequence[Seen], everyday
     rows = np.vstack([shown, negatives])
     targets = np.concatenate([np.zeros(len(shown), np.int64), np.ones(len(negatives), np.int64)])
     model = train_model(rows, targets, (name, NO_GESTURE), spec)
+    hard = _hard_negatives(TaughtGesture(name, action, view_rule, model), g, table, views, rng, sizes)
+    if len(hard):
+        rows = np.vstack([rows, np.repeat(hard, sizes.hard_negative_weight, axis=0)])
+        targets = np.concatenate([targets, np.ones(len(hard) * sizes.hard_negative_weight, np.int64)])
+        model = train_model(rows, targets, (name, NO_GESTURE), spec)
     taught = TaughtGesture(name, action, view_rule, model)
     recall = float(np.mean([r == name for r in model.classify_rows(positives)]))
     if recall < sizes.min_recall:
