@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import dataclasses
 import logging
-import secrets
 import threading
 import time
 from collections import deque
@@ -42,10 +41,10 @@ from pathlib import Path
 
 from bridges.base import Backend, BackendError
 from pose2drone.app.backends import make_backend
-from pose2drone.app.flight_errors import HudUnavailable, VehicleUnreachable, connect_error
+from pose2drone.app.flight_errors import VehicleUnreachable, connect_error
 from pose2drone.app.flight_log import FlightLog
 from pose2drone.app.hud.feed import HudFeed
-from pose2drone.app.hud.guard import is_loopback
+from pose2drone.app.hud.serve import open_hud
 from pose2drone.app.hud.server import HudServer
 from pose2drone.app.hud_state import WarningBoard, hud_state
 from pose2drone.app.keys import KeyInbox
@@ -269,16 +268,7 @@ class Flight:
         self.worker.start()
 
     def _bind_hud(self) -> None:
-        app = self.config.app
-        host = self.options.hud_host or app.hud_host
-        port = app.hud_port if self.options.hud_port is None else self.options.hud_port
-        token = None if is_loopback(host) else secrets.token_urlsafe(18)
-        self.feed = HudFeed(app)
-        try:
-            self.server = HudServer(host, port, self.feed, self.press, token)
-        except (OSError, OverflowError) as exc:
-            self._close_hud()
-            raise HudUnavailable(host, port, exc) from exc
+        self.feed, self.server = open_hud(self.config.app, self.options.hud_host, self.options.hud_port, self.press)
 
     def _bind_foxglove(self) -> None:
         host = self.options.foxglove_host or self.config.app.foxglove_host

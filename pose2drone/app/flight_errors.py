@@ -20,13 +20,6 @@ class BadConnect(VehicleUnreachable):
     exit_code = 2
 
 
-class HudUnavailable(UserError):
-    def __init__(self, host: str, port: int, cause: BaseException) -> None:
-        why = getattr(cause, "strerror", None) or str(cause)
-        super().__init__(f"cannot serve the HUD on {host}:{port} ({why}): another `pose2drone fly` may hold "
-                         f"the port; stop it, or pick another with --hud-port N (0: any free port) or --no-hud")
-
-
 class FoxgloveUnavailable(UserError):
     def __init__(self, host: str, port: int, cause: BaseException) -> None:
         super().__init__(f"cannot serve Foxglove on {host}:{port} ({cause}): another `pose2drone fly --foxglove` may "

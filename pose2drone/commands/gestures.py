@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 
+from pose2drone.commands.arg_types import port
 from pose2drone.config import load_config
 from pose2drone.gestures.arm_state import ArmSide
 from pose2drone.gestures.table import ACTIONS, FrontalGesture, GestureTable
@@ -29,6 +30,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     teach.add_argument("--action", default="photo", help=f"what it makes the drone do: {', '.join(ACTIONS)} (default photo)")
     teach.add_argument("--view", choices=TAUGHT_VIEWS, default="any", help="the views it is read in (default any)")
     teach.add_argument("--user", default="", help="whose gesture (default: [identity] user, or the one registered)")
+    teach.add_argument("--no-hud", action="store_true", help="serve no HUD (the terminal still prompts)")
+    teach.add_argument("--hud-port", type=port, help="port of the HUD that shows the camera and the prompts "
+                       "(default: app.hud_port; 0: any free port)")
     teach.set_defaults(run=_lazy("run_teach"))
     forget = verbs.add_parser("forget", help="remove a taught gesture")
     forget.add_argument("name")

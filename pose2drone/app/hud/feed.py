@@ -102,6 +102,7 @@ class HudFeed:
         self._viewers = 0
         self._closed = False
         self._state = b"null"
+        self._state_served = True  # whether a viewer has fetched the newest state
         self.frame_warnings = 0  # frames that could not be drawn or encoded (each logged)
         self._thread = threading.Thread(target=self._run, name="hud-feed", daemon=True)
         self._thread.start()
@@ -124,6 +125,12 @@ class HudFeed:
             return
         with self._cond:
             self._state = encoded
+            self._state_served = False
+
+    def wait_state_served(self, timeout: float) -> bool:
+        """Until a viewer has fetched the newest state (a last word before closing); False on timeout."""
+        with self._cond:
+            return self._cond.wait_for(lambda: self._state_served, timeout)
 
     @property
     def viewers(self) -> int:
@@ -164,6 +171,8 @@ class HudFeed:
 
     def state_json(self) -> bytes:
         with self._cond:
+            self._state_served = True
+            self._cond.notify_all()
             return self._state
 
     @property

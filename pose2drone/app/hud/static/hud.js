@@ -63,6 +63,7 @@ function refused(key, why) {
 
 document.addEventListener("keydown", (event) => {
   if (event.ctrlKey || event.metaKey || event.altKey) return;  // leave the browser's shortcuts alone
+  if (latestState && latestState.teaching) return;  // a teaching session: there is nothing to fly
   const key = keyOf(event);
   if (key === null) return;
   event.preventDefault();  // no scrolling on arrows and space
@@ -185,7 +186,38 @@ function flashForPhoto(photo) {
   lastPhotoT = photo.t;
 }
 
+// A teaching session (`gestures teach`): the prompt and its seconds, the frames kept, the outcome.
+function renderTeaching(t) {
+  text("teach-gesture", t.gesture);
+  text("teach-user", t.user);
+  const live = t.phase !== null && t.phase !== undefined;
+  const recording = t.stage === "recording";
+  text("teach-prompt", !recording ? (t.stage === "training" ? "training…" : "done")
+    : live ? t.prompt : `recording ${t.source}`);
+  $("teach-phase").textContent = !recording
+    ? (t.training_s !== null && t.training_s !== undefined ? `${fmt(t.training_s, 0)} s` : "")
+    : live ? `phase ${t.phase + 1} of ${t.phases} · ${fmt(t.seconds_left, 0)} s left` : "";
+  $("teach-bar").style.width = recording && live && t.seconds_left !== null
+    ? Math.max(0, Math.min(100, 100 * t.seconds_left / t.phase_s)) + "%" : "0";
+  const unseen = $("teach-unseen");
+  unseen.hidden = !recording || t.seen || t.frames === 0;
+  unseen.textContent = `${t.user} not seen: step into the picture, face the camera`;
+  $("teach-kept").textContent = `${t.kept} frame${t.kept === 1 ? "" : "s"} of ${t.user}`;
+  $("teach-frames").textContent = `${t.frames} frame${t.frames === 1 ? "" : "s"} of ${t.source}`;
+  const outcome = $("teach-outcome");
+  outcome.hidden = !t.outcome;
+  outcome.textContent = t.outcome || "";
+  outcome.className = "outcome " + (t.stage || "");
+}
+
 function render(s) {
+  document.body.classList.toggle("teaching", Boolean(s.teaching));
+  if (s.teaching) {
+    renderTeaching(s.teaching);
+    seenState = true;
+    latestState = s;
+    return;
+  }
   text("backend", s.backend);
   const autonomous = s.mode && s.mode !== "manual";
   chip("mode", s.mode || "—", autonomous ? "ok" : "");
@@ -234,6 +266,12 @@ let lastChange = Date.now();
 let disconnected = false;
 
 function showLiveness() {
+  const teaching = latestState && latestState.teaching;
+  if (teaching && teaching.outcome) {  // over, and it said how: the outcome stays readable
+    $("stale").hidden = Date.now() - lastChange < STALE_MS;
+    $("stale").textContent = "The teaching session is over: the command has ended";
+    return;
+  }
   const stale = Date.now() - lastChange >= STALE_MS;
   if (stale && !disconnected) {
     $("stale").textContent = (seenState ? "Disconnected since " + clock(lastChange / 1000) : "Waiting for the app")
