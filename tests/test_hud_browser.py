@@ -1,6 +1,6 @@
 """The HUD page in a real browser (Debian's headless Chromium, driven by Playwright): the video
 plays, the paper's keys reach press() in well under 100 ms, and against the real app T takes the
-simulated drone off and Space stops its motors."""
+simulated drone off and Space stops its motors; a teaching session shows its own panel."""
 
 from __future__ import annotations
 
@@ -211,3 +211,54 @@ def test_the_real_app_stopped_shows_disconnected_within_two_seconds(page, tmp_pa
         if runner.is_alive():
             flight.interrupt()
             runner.join(15.0)
+
+
+def test_a_teaching_session_shows_its_prompt_in_place_of_the_flight_panels(page, tmp_path):
+    from pose2drone.app.teach_hud import TeachHud, TeachProgress
+    from pose2drone.config import AppConfig
+    from pose2drone.types import Frame, View
+
+    hud = TeachHud(AppConfig(), "127.0.0.1", 0)
+    hud.start()
+    stop = threading.Event()
+
+    def camera() -> None:  # the session's side: a new frame every 1/30 s (a stream shows a frame once the next comes)
+        n = 0
+        while not stop.wait(1 / 30):
+            hud.show(Frame(numbered_frame(n, 640, 480), n / 30, n), [], None, View.AMBIGUOUS)
+            n += 1
+
+    feeder = threading.Thread(target=camera, daemon=True)
+    feeder.start()
+    try:
+        holding = TeachProgress("Wave", "ada", "webcam:0", phase=1, phases=4, prompt="keep holding it, turned left",
+                                phase_s=4.0, seconds_left=2.6, frames=40, kept=31, seen=True)
+        hud.update(holding)
+        page.goto(hud.url, wait_until="domcontentloaded")
+        expect(page.locator("#teaching")).to_be_visible()
+        expect(page.locator("#teach-prompt")).to_have_text("keep holding it, turned left")
+        expect(page.locator("#teach-phase")).to_have_text("phase 2 of 4 · 3 s left")
+        expect(page.locator("#teach-kept")).to_have_text("31 frames of ada")
+        expect(page.locator("#teach-unseen")).to_be_hidden()
+        for flight_only in ("#battery", "#mode", "#emergency", "#fps"):  # nothing of a flight, no keys
+            expect(page.locator(flight_only)).to_be_hidden()
+        assert wait_until(lambda: page.evaluate("document.getElementById('video').naturalWidth") == 640, 10.0)
+        hud.update(TeachProgress("Wave", "ada", "webcam:0", phase=1, phases=4, prompt="keep holding it, turned left",
+                                 phase_s=4.0, seconds_left=1.2, frames=41, kept=31, seen=False))
+        expect(page.locator("#teach-unseen")).to_have_text("ada not seen: step into the picture, face the camera")
+        page.keyboard.press("t")  # no key does anything here: none is even sent, so none is refused
+        page.keyboard.press("Space")
+        expect(page.locator("#refusal")).to_be_hidden()
+        page.screenshot(path=str(tmp_path / "teach.png"))
+        stop.set()
+        feeder.join()
+        hud.update(TeachProgress("Wave", "ada", "webcam:0", frames=80, kept=60, stage="refused",
+                                 outcome="refused: 'Wave' collides with the gesture 'Up'"))
+        hud.close()  # a watching page gets the outcome before the server goes
+        expect(page.locator("#teach-outcome")).to_have_text("refused: 'Wave' collides with the gesture 'Up'")
+        expect(page.locator("#stale")).to_have_text("The teaching session is over: the command has ended")
+        expect(page.locator("body")).not_to_have_class(re.compile(r"\bdisconnected\b"))
+    finally:
+        stop.set()
+        feeder.join()
+        hud.close()

@@ -16,6 +16,8 @@ import numpy as np
 import pytest
 
 from conftest import DATA
+from pose2drone.app.hud.feed import USER_COLOUR, draw_overlays
+from pose2drone.app.records import FrameRecord
 from pose2drone.app.teach_hud import TeachHud
 from pose2drone.cli import main
 from pose2drone.commands.gestures_teach import teach_session
@@ -105,7 +107,16 @@ def test_a_recorded_session_shows_what_it_records_and_counts_on(user, hud, tmp_p
     clock = SteppingClock(0.5, lambda: state_of(hud))
     recorder = Recorder(load_config(), load_templates(), user, "Wave", hud, clock=clock)
     demo = folder(tmp_path, [STRANGER, *USER_PHOTOS])
+    offered: list[tuple[np.ndarray, FrameRecord | None]] = []
+    offer = hud.feed.offer
+    hud.feed.offer = lambda image, record: (offered.append((image, record)), offer(image, record))[-1]
     assert len(list(recorder.frames(str(demo), None))) == 3
+    image, record = offered[-1]  # the user's frame: drawn as fly's HUD draws it, the user highlighted
+    assert record is not None and record.user is not None and record.user.name == user and record.skeletons
+    canvas = image.copy()
+    draw_overlays(canvas, record)
+    highlighted = np.all(canvas == USER_COLOUR, axis=2).sum() - np.all(image == USER_COLOUR, axis=2).sum()
+    assert highlighted > 100
     teaching = state_of(hud)["teaching"]
     assert teaching["source"] == str(demo) and teaching["phase"] is None and teaching["prompt"] is None
     assert (teaching["frames"], teaching["kept"], teaching["seen"], teaching["stage"]) == (4, 3, True, "recording")
@@ -125,13 +136,16 @@ def test_a_refused_gesture_is_the_huds_last_word(user, hud) -> None:
     assert teaching["outcome"].startswith("refused: only 3 frames showed the pose")
 
 
-def test_the_command_prints_the_hud_once_and_keeps_its_prompts(user, capsys) -> None:
+def test_the_command_prints_the_hud_once_or_serves_none(user, capsys) -> None:
     assert main(["gestures", "teach", "Wave", "--source", str(DATA / "gestures" / "video"), "--hud-port", "0"]) == 2
     out, err = capsys.readouterr()
     huds = [line for line in out.splitlines() if line.startswith("HUD: ")]
     assert len(huds) == 1 and huds[0].startswith("HUD: http://127.0.0.1:") and ":0/" not in huds[0]
     assert f"{user} seen in 3 frame(s) of the pose" in out
     assert len(err.strip().splitlines()) == 1 and "only 3 frames" in err
+    assert main(["gestures", "teach", "Wave", "--source", str(DATA / "gestures" / "video"), "--no-hud"]) == 2
+    out, err = capsys.readouterr()
+    assert "HUD" not in out and f"{user} seen in 3 frame(s)" in out and "only 3 frames" in err
 
 
 def test_a_busy_hud_port_is_one_line_before_any_frame(tmp_path, monkeypatch, capsys) -> None:
