@@ -5,6 +5,7 @@ outcome; the one-line error for a busy port. The page itself: tests/test_hud_bro
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import http.client
 import json
 import shutil
@@ -15,10 +16,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from app_support import wait_until
 from conftest import DATA
-from pose2drone.app.hud.feed import USER_COLOUR, draw_overlays
+from pose2drone.app.hud.feed import USER_COLOUR, HudFeed, draw_overlays
 from pose2drone.app.records import FrameRecord
-from pose2drone.app.teach_hud import TeachHud
+from pose2drone.app.teach_hud import TeachHud, TeachProgress
 from pose2drone.cli import main
 from pose2drone.commands.gestures_teach import teach_session
 from pose2drone.commands.teach_recording import WEBCAM_PHASES, Phases, Recorder
@@ -156,9 +158,33 @@ def test_a_busy_hud_port_is_one_line_before_any_frame(tmp_path, monkeypatch, cap
         listener.bind(("127.0.0.1", 0))
         listener.listen()
         busy = listener.getsockname()[1]
-        code = main(["gestures", "teach", "Wave", "--source", str(DATA / "gestures" / "video"), "--hud-port", str(busy)])
+        code = main(["gestures", "teach", "Wave", "--source", str(DATA / "gestures" / "video"),
+                     "--hud-port", str(busy)])
     out, err = capsys.readouterr()
     assert code == 2 and out == ""
     lines = err.strip().splitlines()
     assert len(lines) == 1 and f"127.0.0.1:{busy}" in lines[0] and "--hud-port" in lines[0] and "--no-hud" in lines[0]
     assert "Traceback" not in err
+
+
+def test_training_keeps_the_page_seeing_a_live_app_and_the_outcome_comes_after(hud) -> None:
+    progress = TeachProgress("Wave", "ada", "webcam:0", frames=80, kept=60)
+    with hud.training(progress):
+        first = state_of(hud)
+        assert first["teaching"]["stage"] == "training" and first["teaching"]["kept"] == 60
+        assert wait_until(lambda: state_of(hud)["t"] != first["t"], 5.0)  # renewed though no frame comes
+    hud.update(dataclasses.replace(progress, stage="taught", outcome="taught 'Wave'"))
+    assert state_of(hud)["teaching"]["outcome"] == "taught 'Wave'"  # the renewals have stopped: none overwrites it
+
+
+def test_a_closing_hud_knows_whether_its_last_state_was_fetched() -> None:
+    feed = HudFeed(AppConfig())
+    try:
+        feed.set_state({"t": 1.0})
+        assert not feed.wait_state_served(0.0)
+        assert feed.state_json() == b'{"t":1.0}'
+        assert feed.wait_state_served(0.0)
+        feed.set_state({"t": 2.0})
+        assert not feed.wait_state_served(0.0)
+    finally:
+        feed.close()

@@ -79,6 +79,7 @@ class Recorder:
         """(phase, (skeleton, view)) for each frame where the registered user is seen; phase 0
         throughout without phases."""
         tracker, source = self._tracker(), open_source(spec, self._config)
+        self._estimator.reset()  # nothing of the source before carries over
         self.tell(source=spec, phase=None, phases=len(phases) if phases else 0, prompt=None, phase_s=None,
                   seconds_left=None, frames=0, seen=False)
         start, phase, frames = self._clock(), -1, 0

@@ -16,8 +16,9 @@ from pose2drone.errors import UserError
 class HudUnavailable(UserError):
     def __init__(self, host: str, port: int, cause: BaseException) -> None:
         why = getattr(cause, "strerror", None) or str(cause)
-        super().__init__(f"cannot serve the HUD on {host}:{port} ({why}): another `pose2drone fly` or `gestures teach` "
-                         f"may hold the port; stop it, or pick another with --hud-port N (0: any free port) or --no-hud")
+        super().__init__(f"cannot serve the HUD on {host}:{port} ({why}): another `pose2drone fly` or "
+                         f"`gestures teach` may hold the port; stop it, or pick another with --hud-port N "
+                         f"(0: any free port) or --no-hud")
 
 
 def open_hud(config: AppConfig, host: str | None, port: int | None,
