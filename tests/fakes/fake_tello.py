@@ -41,6 +41,22 @@ GROUND_TOF_CM = 10
 # Linux's SO_TIMESTAMPNS: the kernel stamps each datagram on arrival, so the gap rule measures the
 # wire, not how late this thread got round to reading (the socket module does not name it).
 _SO_TIMESTAMPNS = 35
+OFFSET_TRIES = 3
+
+
+def wall_to_monotonic(wall_ns: int) -> float:
+    """A wall-clock stamp (the kernel's, in ns) on the monotonic clock, in seconds. The offset is
+    read between two wall-clock reads, the narrowest of a few tries (a preemption between the
+    reads would shift it), in integer ns: a float of wall seconds resolves only 0.24 µs."""
+    _, offset = min(_clock_offset() for _ in range(OFFSET_TRIES))
+    return (wall_ns - offset) / 1e9
+
+
+def _clock_offset() -> tuple[int, int]:
+    before = time.time_ns()
+    mono = time.monotonic_ns()
+    after = time.time_ns()
+    return after - before, (before + after) // 2 - mono
 
 
 @dataclass
@@ -154,9 +170,8 @@ class FakeTello(LoopbackEndpoint):
                 self._integrate(now - last)
                 last = now
                 if data is not None and not self._lost():
-                    arrived = self._arrival(ancillary)
-                    # Recorded at its arrival on the wire (on the monotonic clock), not when read.
-                    self.received.append((min(now, arrived - time.time() + now), data))
+                    arrived = self._arrival(ancillary)  # recorded at its arrival on the wire, not when read
+                    self.received.append((min(now, arrived), data))
                     self._receive(data.decode("utf-8", "replace").strip(), source, now, arrived)
                 self._move(now)
                 if self.flying and now - self._last_command_t > self.auto_land_s:
@@ -177,12 +192,12 @@ class FakeTello(LoopbackEndpoint):
         return self.drop_rate > 0 and self._random.random() < self.drop_rate
 
     def _arrival(self, ancillary: list[tuple[int, int, bytes]]) -> float:
-        """The kernel's arrival time of a datagram (wall-clock seconds; only differences are used)."""
+        """The kernel's arrival time of a datagram, on the monotonic clock."""
         for level, kind, data in ancillary:
             if self._stamped and level == socket.SOL_SOCKET and kind == _SO_TIMESTAMPNS:
                 seconds, nanoseconds = struct.unpack("qq", data[:16])
-                return seconds + nanoseconds * 1e-9
-        return time.time()
+                return wall_to_monotonic(seconds * 1_000_000_000 + nanoseconds)
+        return time.monotonic()
 
     def _receive(self, text: str, source: tuple[str, int], now: float, arrived: float) -> None:
         word = text.split(" ")[0]
