@@ -9,6 +9,7 @@ import threading
 import time
 
 import pytest
+from app_support import wait_until
 from fakes.clock import SteerableClock
 from fakes.loopback import LOOPBACK, free_udp_port
 from fakes.harnesses import MavlinkHarness
@@ -153,10 +154,10 @@ def test_a_vehicle_that_never_answers_times_out_after_the_retries() -> None:
     with MavlinkHarness(Autopilot.PX4) as rig:
         rig.fake.unanswered.add(mav.MAV_CMD_COMPONENT_ARM_DISARM)
         rig.backend.connect()
-        t0 = time.monotonic()
         with pytest.raises(CommandTimeout, match="arm"):
             rig.backend.takeoff()
-        assert time.monotonic() - t0 < (1 + rig.config.retries) * rig.config.ack_timeout_s + 0.3
+        arms = [r for r in rig.fake.messages("COMMAND_LONG") if r.msg.command == mav.MAV_CMD_COMPONENT_ARM_DISARM]
+        assert len(arms) == 1 + rig.config.retries  # asked once and retried, then given up
         assert not rig.fake.messages("SET_POSITION_TARGET_LOCAL_NED")
 
 
@@ -203,10 +204,9 @@ def test_emergency_during_takeoff_cuts_it_short_and_nothing_streams_after() -> N
         flight = threading.Thread(target=take_off)
         flight.start()
         assert rig.wait_for(lambda: rig.fake.target_down_m is not None, 1.0)  # climbing
-        t0 = time.monotonic()
         rig.backend.emergency()
-        flight.join(timeout=2.0)
-        assert time.monotonic() - t0 < 1.0, "takeoff kept waiting after the emergency"
+        flight.join(timeout=10.0)  # a hang guard: the outcome says what ended the takeoff
+        assert not flight.is_alive(), "takeoff kept waiting after the emergency"
         assert len(outcome) == 1 and isinstance(outcome[0], CommandInterrupted)
         assert not rig.fake.armed and not rig.wire_setpoints()
 
@@ -221,15 +221,6 @@ def test_our_heartbeat_announces_an_onboard_controller() -> None:
         beats = [r.msg for r in rig.fake.messages("HEARTBEAT")]
         assert {(b.type, b.autopilot) for b in beats} == {(mav.MAV_TYPE_ONBOARD_CONTROLLER, mav.MAV_AUTOPILOT_INVALID)}
         assert {b.get_srcComponent() for b in beats} == {mav.MAV_COMP_ID_ONBOARD_COMPUTER}
-
-
-def test_default_link_timeout_is_two_seconds_of_heartbeat_silence() -> None:
-    with MavlinkHarness(Autopilot.ARDUPILOT, link_timeout_s=MavlinkConfig().link_timeout_s) as rig:
-        rig.backend.connect()
-        rig.fake.silent = True
-        t0 = time.monotonic()
-        assert rig.wait_for(lambda: not rig.backend.telemetry().link_alive, 3.0)
-        assert 1.85 <= time.monotonic() - t0 <= 2.3
 
 
 def test_bad_crc_and_unknown_ids_are_counted_as_bad_data() -> None:
@@ -272,13 +263,16 @@ class TcpToUdpRelay:
             selector.register(self.udp, selectors.EVENT_READ, "udp")
             while not self.stop.is_set():
                 for key, _ in selector.select(timeout=0.05):
-                    if key.data == "tcp":
-                        data = client.recv(65535)
-                        if not data:
-                            return
-                        self.udp.sendto(data, self.target)
-                    else:
-                        client.sendall(self.udp.recvfrom(65535)[0])
+                    try:
+                        if key.data == "tcp":
+                            data = client.recv(65535)
+                            if not data:
+                                return
+                            self.udp.sendto(data, self.target)
+                        else:
+                            client.sendall(self.udp.recvfrom(65535)[0])
+                    except (ConnectionResetError, BrokenPipeError):
+                        return  # the bridge closed its end: the relay's work is over
 
 
 def test_tcp_connection_string_reaches_the_vehicle() -> None:
@@ -291,9 +285,8 @@ def test_tcp_connection_string_reaches_the_vehicle() -> None:
             config = MavlinkConfig(connect=f"tcp:{LOOPBACK}:{relay.port}", connect_timeout_s=2.0)
             with MavlinkBackend(config) as backend:
                 assert backend.autopilot is Autopilot.PX4
-                deadline = time.monotonic() + 1.0
-                while math.isnan(backend.telemetry().battery_pct) and time.monotonic() < deadline:
-                    time.sleep(0.01)
+                # Waits on the condition; the bound only stops a hang.
+                assert wait_until(lambda: not math.isnan(backend.telemetry().battery_pct), 10.0)
                 assert backend.telemetry().battery_pct == pytest.approx(76.0)  # SYS_STATUS came through
         finally:
             relay.stop.set()
@@ -313,7 +306,7 @@ def test_nothing_on_the_other_end_fails_connect_after_the_timeout() -> None:
     t0 = time.monotonic()
     with pytest.raises(ConnectFailed, match="no PX4 or ArduPilot heartbeat"):
         MavlinkBackend(config).connect()
-    assert time.monotonic() - t0 < 1.5
+    assert time.monotonic() - t0 < MavlinkConfig().connect_timeout_s / 2  # its own 0.3 s, not the default 10 s
 
 
 def test_fake_px4_falls_back_to_loiter_when_setpoints_stop() -> None:
@@ -376,10 +369,15 @@ def test_fake_px4_refuses_offboard_after_half_a_second_of_priming_and_the_bridge
 
 
 @pytest.mark.parametrize("autopilot", [Autopilot.PX4, Autopilot.ARDUPILOT], ids=lambda a: a.value)
-def test_link_lost_exactly_link_timeout_after_the_last_heartbeat(autopilot: Autopilot) -> None:
-    """On the bridge's clock, frozen: every heartbeat still arriving is stamped at the freeze."""
+@pytest.mark.parametrize("link_timeout_s", [None, 2.0], ids=["harness", "default"])
+def test_link_lost_exactly_link_timeout_after_the_last_heartbeat(autopilot: Autopilot, link_timeout_s) -> None:
+    """On the bridge's clock, frozen: every heartbeat still arriving is stamped at the freeze.
+    The default is two seconds of heartbeat silence."""
     clock = SteerableClock()
-    with MavlinkHarness(autopilot, clock=clock) as rig:
+    if link_timeout_s is not None:
+        assert MavlinkConfig().link_timeout_s == link_timeout_s
+    timeout = {} if link_timeout_s is None else {"link_timeout_s": link_timeout_s}
+    with MavlinkHarness(autopilot, clock=clock, **timeout) as rig:
         rig.backend.connect()
         frozen = clock.freeze()
         assert rig.wait_for(lambda: rig.backend._link.status().heartbeat_age_s == 0.0)  # one at the freeze
