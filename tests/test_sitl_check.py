@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -54,7 +55,10 @@ def test_a_full_smoke_flight_passes_every_step(tmp_path: Path, autopilot: Autopi
     code, report, fake = sitl_check(tmp_path, autopilot, capsys)
     assert code == 0 and report["passed"]
     assert [s["status"] for s in report["steps"]] == ["PASS"] * 7
-    assert "height 1.5" in report["steps"][1]["detail"]
+    # The bridge's take-off returns once the vehicle is in the air at 90% of the 1.5 m asked for;
+    # how much further it has climbed by the next telemetry read depends on the load.
+    reported = re.search(r"height ([0-9.]+) m", report["steps"][1]["detail"])
+    assert reported and 0.9 * 1.5 <= float(reported.group(1)) <= 1.5 + 0.1
     north, east, height, _ = fake.position()
     assert abs(north) < 0.2 and abs(east) < 0.2, "a square ends where it began"
     assert height < 0.05 and not fake.armed
