@@ -150,20 +150,22 @@ def test_the_command_prints_the_hud_once_or_serves_none(user, capsys) -> None:
     assert "HUD" not in out and f"{user} seen in 3 frame(s)" in out and "only 3 frames" in err
 
 
-def test_a_busy_hud_port_is_one_line_before_any_frame(tmp_path, monkeypatch, capsys) -> None:
+@pytest.mark.parametrize("host", [None, "127.0.0.2"])  # the default address, and one --hud-host names
+def test_a_busy_hud_port_is_one_line_before_any_frame(host, tmp_path, monkeypatch, capsys) -> None:
     users = tmp_path / "users.json"
     monkeypatch.setenv(ENV_PATH, str(users))
     save_templates(Templates({"ada": np.zeros((1, 128))}), users)
     with socket.socket() as listener:
-        listener.bind(("127.0.0.1", 0))
+        listener.bind((host or "127.0.0.1", 0))
         listener.listen()
         busy = listener.getsockname()[1]
         code = main(["gestures", "teach", "Wave", "--source", str(DATA / "gestures" / "video"),
-                     "--hud-port", str(busy)])
+                     "--hud-port", str(busy), *(["--hud-host", host] if host else [])])
     out, err = capsys.readouterr()
     assert code == 2 and out == ""
     lines = err.strip().splitlines()
-    assert len(lines) == 1 and f"127.0.0.1:{busy}" in lines[0] and "--hud-port" in lines[0] and "--no-hud" in lines[0]
+    assert len(lines) == 1 and f"{host or '127.0.0.1'}:{busy}" in lines[0]
+    assert "--hud-port" in lines[0] and "--no-hud" in lines[0]
     assert "Traceback" not in err
 
 

@@ -31,6 +31,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     teach.add_argument("--view", choices=TAUGHT_VIEWS, default="any", help="the views it is read in (default any)")
     teach.add_argument("--user", default="", help="whose gesture (default: [identity] user, or the one registered)")
     teach.add_argument("--no-hud", action="store_true", help="serve no HUD (the terminal still prompts)")
+    teach.add_argument("--hud-host", help="bind the HUD to this address (off loopback it needs the printed token)")
     teach.add_argument("--hud-port", type=port, help="port of the HUD that shows the camera and the prompts "
                        "(default: app.hud_port; 0: any free port)")
     teach.set_defaults(run=_lazy("run_teach"))

@@ -36,7 +36,7 @@ def run_teach(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     templates = load_templates()
     user = pick_user(templates, args.user or config.identity.user)
-    hud = None if args.no_hud else TeachHud(config.app, None, args.hud_port)  # a busy port: before the models load
+    hud = None if args.no_hud else TeachHud(config.app, args.hud_host, args.hud_port)  # a busy port: before the models load
     try:
         if hud is not None:
             hud.start()

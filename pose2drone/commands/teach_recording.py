@@ -51,12 +51,14 @@ class Recorder:
 
     def __init__(self, config: Config, templates: Templates, user: str, gesture: str, hud: TeachHud | None,
                  clock: Callable[[], float] = time.monotonic) -> None:
+        from pose2drone.perception.identity.face import FaceEmbedder
         from pose2drone.perception.pose import PoseEstimator
         from pose2drone.perception.view import ViewEstimator
 
         self._config, self._user, self._hud, self._clock = config, user, hud, clock
         self._templates = Templates({user: templates.users[user]})
         self._estimator, self._views = PoseEstimator(config.pose), ViewEstimator(config.view)
+        self._faces = FaceEmbedder()  # its dlib models load once, however many sources are read
         self.progress = TeachProgress(gesture, user, "")
 
     def tell(self, **changes: object) -> None:
@@ -70,10 +72,9 @@ class Recorder:
         return contextlib.nullcontext() if self._hud is None else self._hud.training(self.progress)
 
     def _tracker(self) -> UserTracker:
-        from pose2drone.perception.identity.face import FaceEmbedder
         from pose2drone.perception.identity.tracker import UserTracker
 
-        return UserTracker(self._config.identity, self._templates, FaceEmbedder())
+        return UserTracker(self._config.identity, self._templates, self._faces)
 
     def frames(self, spec: str, phases: Phases | None) -> Iterator[tuple[int, Seen]]:
         """(phase, (skeleton, view)) for each frame where the registered user is seen; phase 0
@@ -105,7 +106,7 @@ class Recorder:
                     self._hud.show(frame, skeletons, found, view)
                 kept = found is not None and found.state is not IdentityState.FALLBACK
                 self.tell(frames=frames, kept=self.progress.kept + kept, seen=kept)
-                if found is not None and kept:
+                if kept:
                     yield max(phase, 0), (found.skeleton, view)
         if not frames:
             raise no_frames(spec)
