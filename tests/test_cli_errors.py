@@ -121,6 +121,9 @@ CASES = [
                     "--no-hud", "--config", "{config}"], 1, ["udpin:127.0.0.1:", "MAVLink"], "nothing"),
     ("hud-port-busy", FLY_TELLO + ["--hud-port", "{busy}"], 2, ["HUD", ":{busy}", "--hud-port"], "nothing"),
     ("hud-port-range", FLY_TELLO + ["--hud-port", "99999"], 2, ["--hud-port", "99999"], "nothing"),
+    # 192.0.2.1 (TEST-NET-1, RFC 5737) is no address of this machine: the bind fails, nothing is sent.
+    ("hud-host-not-here", FLY_TELLO + ["--hud-host", "192.0.2.1", "--hud-port", "0"], 2,
+     ["HUD", "192.0.2.1", "--hud-host"], "nothing"),
     ("tello-port-range", FLY_TELLO[:4] + ["127.0.0.1:99999", "--source", "{photos}", "--config", "{config}"], 2,
      ["--connect", "99999"], "nothing"),
     ("px4-port-range", ["fly", "--backend", "px4", "--connect", "udpin:127.0.0.1:99999", "--source", "{photos}",

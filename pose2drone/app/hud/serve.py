@@ -3,6 +3,7 @@ with a token whenever it listens beyond loopback; a port that cannot be had is o
 
 from __future__ import annotations
 
+import errno
 import secrets
 from collections.abc import Callable
 
@@ -13,12 +14,19 @@ from pose2drone.config import AppConfig
 from pose2drone.errors import UserError
 
 
+# Binding fails on the port (taken, or privileged) or on the address (not this machine's, no such name).
+_PORT_ERRNOS = (errno.EADDRINUSE, errno.EACCES)
+
+
 class HudUnavailable(UserError):
     def __init__(self, host: str, port: int, cause: BaseException) -> None:
         why = getattr(cause, "strerror", None) or str(cause)
-        super().__init__(f"cannot serve the HUD on {host}:{port} ({why}): another `pose2drone fly` or "
-                         f"`gestures teach` may hold the port; stop it, or pick another with --hud-port N "
-                         f"(0: any free port) or --no-hud")
+        if isinstance(cause, OSError) and cause.errno not in _PORT_ERRNOS:
+            hint = "it is not an address of this machine; name one with --hud-host (or serve --no-hud)"
+        else:
+            hint = ("another `pose2drone fly` or `gestures teach` may hold the port; stop it, or pick another "
+                    "with --hud-port N (0: any free port) or --no-hud")
+        super().__init__(f"cannot serve the HUD on {host}:{port} ({why}): {hint}")
 
 
 def open_hud(config: AppConfig, host: str | None, port: int | None,
