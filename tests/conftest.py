@@ -12,6 +12,12 @@ import pytest
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 
 
+def pytest_sessionstart(session: pytest.Session) -> None:
+    if not DATA.is_dir():  # one line, not an error from every test that reads a photo
+        pytest.exit(f"the test photos are not at {DATA}: the suite needs the shared/ folder beside this "
+                    "clone, as CI has it (see shared/data/README.md)", returncode=2)
+
+
 def read_image(relative: str) -> np.ndarray:
     image = cv2.imread(str(DATA / relative))
     assert image is not None, f"cannot read {DATA / relative}"
