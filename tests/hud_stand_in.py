@@ -5,7 +5,6 @@ from __future__ import annotations
 import contextlib
 import http.client
 import threading
-import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
@@ -27,14 +26,12 @@ def numbered_frame(n: int, width: int = 320, height: int = 240) -> np.ndarray:
 
 @dataclass
 class Presses:
-    """Stands in for the app's press(key): records each key and when it came (monotonic clock)."""
+    """Stands in for the app's press(key): records each key."""
 
     keys: list[str] = field(default_factory=list)
-    times: list[float] = field(default_factory=list)
     pressed: threading.Event = field(default_factory=threading.Event)
 
     def __call__(self, key: str) -> bool:
-        self.times.append(time.monotonic())
         self.keys.append(key)
         self.pressed.set()
         return True

@@ -1,5 +1,5 @@
 """The HUD page in a real browser (Debian's headless Chromium, driven by Playwright): the video
-plays, the paper's keys reach press() in well under 100 ms, and against the real app T takes the
+plays, the paper's keys reach press() from their own handler (the page's timers stopped), and against the real app T takes the
 simulated drone off and Space stops its motors; a teaching session shows its own panel."""
 
 from __future__ import annotations
@@ -19,7 +19,6 @@ from hud_stand_in import numbered_frame, serving
 
 CHROMIUM = Path("/usr/bin/chromium")
 PHOTOS = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "gestures" / "video"
-KEY_LATENCY_S = 0.100
 
 pytestmark = pytest.mark.skipif(not CHROMIUM.exists(), reason=f"no browser: {CHROMIUM} is not installed")
 
@@ -44,6 +43,13 @@ def page(browser) -> Iterator:
 
 def screenshot_path(tmp_path: Path) -> Path:
     return Path(os.environ.get("POSE2DRONE_SCREENSHOT") or tmp_path / "hud.png")
+
+
+def stop_page_timers(page) -> None:
+    """From here on no timer of the page fires (no poll, no retry): a key that still reaches the
+    app was sent by its keydown handler, at once, not batched for later. Needs clock.install()
+    before the page loads."""
+    page.clock.pause_at(page.evaluate("Date.now()") + 1)
 
 
 def video_changes(page) -> bool:
@@ -72,16 +78,16 @@ def test_the_page_plays_the_video_and_sends_keys_at_once(page, tmp_path):
             hud.feed.set_state({"t": 1.0, "mode": "manual", "action": "hover", "fault": None,
                                 "telemetry": {"battery_pct": 87, "height_m": 0.0, "in_air": False, "armed": False,
                                               "link_alive": True, "vehicle": "sim"}})
+            page.clock.install()
             page.goto(hud.server.url, wait_until="domcontentloaded")
             assert video_changes(page)
             expect(page.locator("#battery")).to_have_text("87 %")
+            stop_page_timers(page)
             for browser_key, key in (("t", "t"), ("Space", "space"), ("ArrowUp", "up"), ("Escape", "esc")):
                 hud.presses.pressed.clear()
-                pressed_at = time.monotonic()
                 page.keyboard.press(browser_key)
-                assert hud.presses.pressed.wait(2.0)
+                assert hud.presses.pressed.wait(10.0), browser_key  # a hang guard, not a latency bound
                 assert hud.presses.keys[-1] == key
-                assert hud.presses.times[-1] - pressed_at < KEY_LATENCY_S, browser_key
             page.click("#emergency")
             assert wait_until(lambda: hud.presses.keys[-1:] == ["space"] and len(hud.presses.keys) == 5, 2.0)
             page.screenshot(path=str(tmp_path / "hud_stand_in.png"))
@@ -110,29 +116,30 @@ def test_the_real_app_takes_off_on_t_and_stops_on_space(page, tmp_path):
     config = load_config()
     flight = Flight(config, FlightOptions(backend="sim", source=str(PHOTOS), out_dir=tmp_path / "flight",
                                           loops=0, hud_port=0, duration_s=60), backend=WallClockSim(config))
-    emergencies: list[float] = []
+    emergency_called = threading.Event()
     stop_motors = flight.backend.emergency
 
-    def timed_emergency() -> None:
-        emergencies.append(time.monotonic())
+    def seen_emergency() -> None:
+        emergency_called.set()
         stop_motors()
 
-    flight.backend.emergency = timed_emergency  # type: ignore[method-assign]
+    flight.backend.emergency = seen_emergency  # type: ignore[method-assign]
     result = {}
     runner = threading.Thread(target=lambda: result.update(done=flight.run()), daemon=True)
     runner.start()
     try:
         assert wait_until(lambda: flight.hud_url is not None, 30.0), "the app's HUD never served"
+        page.clock.install()
         page.goto(flight.hud_url, wait_until="domcontentloaded")
         assert video_changes(page)
         page.keyboard.press("t")
         assert wait_until(lambda: flight.backend.telemetry().in_air, 5.0), "T did not take the drone off"
         expect(page.locator("#flight")).to_have_text("in air")
         page.screenshot(path=str(screenshot_path(tmp_path)))  # the README's picture: flying, the user tracked
-        pressed_at = time.monotonic()
+        stop_page_timers(page)
         page.keyboard.press("Space")
-        assert wait_until(lambda: bool(emergencies), 1.0)
-        assert emergencies[0] - pressed_at < KEY_LATENCY_S
+        assert emergency_called.wait(10.0), "Space did not stop the motors"  # a hang guard
+        page.clock.resume()  # the page polls its state again
         assert wait_until(lambda: not flight.backend.telemetry().in_air, 2.0)
         expect(page.locator("#action")).to_have_text("emergency")
         page.keyboard.press("Escape")
