@@ -49,7 +49,14 @@ def stop_page_timers(page) -> None:
     """From here on no timer of the page fires (no poll, no retry): a key that still reaches the
     app was sent by its keydown handler, at once, not batched for later. Needs clock.install()
     before the page loads."""
-    page.clock.pause_at(page.evaluate("Date.now()") + 1)
+    page.clock.pause_at(page.evaluate("Date.now()") / 1000 + 0.05)  # Python's pause_at takes seconds
+
+
+def two_seconds_pass_on_the_page(page) -> None:
+    """The page's clock jumps 2 s with its timers stopped: the next poll judges liveness at that
+    time, however long the busy machine takes to run it. Needs clock.install() before the page loads."""
+    stop_page_timers(page)
+    page.clock.fast_forward(2000)
 
 
 def video_changes(page) -> bool:
@@ -161,18 +168,19 @@ LIVE = {"t": 1.0, "mode": "gesture", "action": "fly", "reason": "", "fault": Non
 def test_a_stalled_app_greys_the_page_and_no_pill_claims_link_or_flight(page):
     with serving() as hud:
         hud.feed.set_state(LIVE)
+        page.clock.install()
         page.goto(hud.server.url, wait_until="domcontentloaded")
         expect(page.locator("#link")).to_have_text("link ok")
         expect(page.locator("#flight")).to_have_text("in air")
         expect(page.locator("#last-gesture")).to_have_text("Up (0.5 s ago)")
-        stalled_at = time.monotonic()  # from here on the state never changes: the app hangs
-        expect(page.locator("#stale")).to_be_visible(timeout=2000)
-        assert time.monotonic() - stalled_at < 2.0
+        two_seconds_pass_on_the_page(page)  # from here on the state never changes: the app hangs
+        expect(page.locator("#stale")).to_be_visible()
         expect(page.locator("#stale")).to_contain_text("Disconnected since")
         expect(page.locator("body")).to_have_class(re.compile(r"\bdisconnected\b"))
         expect(page.locator("#link")).to_have_text("link ?")
         expect(page.locator("#flight")).to_have_text("in air ?")
         hud.feed.set_state({**LIVE, "t": 2.0})  # it answers again: live again
+        page.clock.resume()
         expect(page.locator("#stale")).to_be_hidden()
         expect(page.locator("#link")).to_have_text("link ok")
 
@@ -202,15 +210,15 @@ def test_the_real_app_stopped_shows_disconnected_within_two_seconds(page, tmp_pa
     runner.start()
     try:
         assert wait_until(lambda: flight.hud_url is not None, 30.0), "the app's HUD never served"
+        page.clock.install()
         page.goto(flight.hud_url, wait_until="domcontentloaded")
         expect(page.locator("#flight")).to_have_text("in air", timeout=20_000)
         expect(page.locator("#link")).to_have_text("link ok")
         flight.interrupt()  # Ctrl-C: it hovers, lands, and the app exits
         runner.join(30.0)
         assert not runner.is_alive(), "the app did not stop"
-        stopped_at = time.monotonic()
-        expect(page.locator("#stale")).to_be_visible(timeout=2000)
-        assert time.monotonic() - stopped_at < 2.0
+        two_seconds_pass_on_the_page(page)
+        expect(page.locator("#stale")).to_be_visible()
         expect(page.locator("#link")).to_have_text("link ?")
         expect(page.locator("#flight")).to_have_text("in air ?")
         page.screenshot(path=os.environ.get("POSE2DRONE_SCREENSHOT_DISCONNECTED") or str(tmp_path / "stopped.png"))
