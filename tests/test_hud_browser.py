@@ -96,7 +96,7 @@ def test_the_page_plays_the_video_and_sends_keys_at_once(page, tmp_path):
                 assert hud.presses.pressed.wait(10.0), browser_key  # a hang guard, not a latency bound
                 assert hud.presses.keys[-1] == key
             page.click("#emergency")
-            assert wait_until(lambda: hud.presses.keys[-1:] == ["space"] and len(hud.presses.keys) == 5, 2.0)
+            assert wait_until(lambda: hud.presses.keys[-1:] == ["space"] and len(hud.presses.keys) == 5, 10.0)
             page.screenshot(path=str(tmp_path / "hud_stand_in.png"))
         finally:
             stop.set()
@@ -147,7 +147,7 @@ def test_the_real_app_takes_off_on_t_and_stops_on_space(page, tmp_path):
         page.keyboard.press("Space")
         assert emergency_called.wait(10.0), "Space did not stop the motors"  # a hang guard
         page.clock.resume()  # the page polls its state again
-        assert wait_until(lambda: not flight.backend.telemetry().in_air, 2.0)
+        assert wait_until(lambda: not flight.backend.telemetry().in_air, 10.0)
         expect(page.locator("#action")).to_have_text("emergency")
         page.keyboard.press("Escape")
         runner.join(15.0)

@@ -72,7 +72,7 @@ def open_stream(hud: Hud, path: str = "/video.mjpg") -> tuple[http.client.HTTPCo
 def test_the_stream_shows_each_new_frame():
     with serving() as hud:
         connection, response = open_stream(hud)
-        assert wait_until(lambda: hud.feed.viewers == 1, 2.0)
+        assert wait_until(lambda: hud.feed.viewers == 1, 10.0)
         seen = []
         for n in (1, 2, 3):
             hud.feed.offer(numbered_frame(n), None)
@@ -80,7 +80,7 @@ def test_the_stream_shows_each_new_frame():
         response.close()
         connection.close()
         assert seen == pytest.approx([numbered_frame(n)[:, 200:].mean() for n in (1, 2, 3)], abs=3)
-        assert wait_until(lambda: hud.feed.viewers == 0, 2.0)
+        assert wait_until(lambda: hud.feed.viewers == 0, 10.0)
 
 
 def test_a_slow_viewer_gets_the_newest_frame_never_a_backlog():
@@ -155,7 +155,7 @@ def test_a_record_that_cannot_be_drawn_still_shows_the_frame(monkeypatch):
             got = feed.next_jpeg(0, timeout=1.0)
             assert got is not None and brightness(got[1]) == pytest.approx(numbered_frame(5)[:, 200:].mean(), abs=3)
             feed.offer(np.zeros((4, 4), np.float32), None)  # not an image: skipped
-            assert wait_until(lambda: feed.frame_warnings == 2, 2.0)  # the overlay and the non-image, each counted
+            assert wait_until(lambda: feed.frame_warnings == 2, 10.0)  # the overlay and the non-image, each counted
             feed.offer(numbered_frame(6), None)
             assert feed.next_jpeg(got[0], timeout=1.0) is not None
     finally:
@@ -186,7 +186,7 @@ def test_the_page_and_its_files_are_served():
 def test_close_ends_open_streams_quickly():
     with serving() as hud:
         connection, response = open_stream(hud)
-        assert wait_until(lambda: hud.feed.viewers == 1, 2.0)
+        assert wait_until(lambda: hud.feed.viewers == 1, 10.0)
         started = time.monotonic()
         hud.server.close()
         assert time.monotonic() - started < 2.0

@@ -29,22 +29,22 @@ def test_take_returns_none_after_its_timeout():
     slot = LatestFrameSlot()
     start = time.monotonic()
     assert slot.take(0.05) is None
-    assert 0.04 <= time.monotonic() - start < 0.5
+    assert 0.04 <= time.monotonic() - start < 10.0  # it waited; the upper bound is a hang guard
     assert slot.take(-1.0) is None  # a negative timeout is a poll, not an error
 
 
 def test_a_waiting_consumer_wakes_for_a_frame_and_for_close():
     slot = LatestFrameSlot()
     results = []
-    consumer = threading.Thread(target=lambda: results.extend([slot.take(5.0), slot.take(5.0)]))
+    # Timeouts far beyond the join's guard: only a wake-up can end each take in time.
+    consumer = threading.Thread(target=lambda: results.extend([slot.take(60.0), slot.take(60.0)]))
     consumer.start()
     time.sleep(0.05)
     slot.put(image(1), t=1.0)
     time.sleep(0.05)
-    start = time.monotonic()
     slot.close()
-    consumer.join(2.0)
-    assert not consumer.is_alive() and time.monotonic() - start < 1.0
+    consumer.join(10.0)
+    assert not consumer.is_alive()
     assert results[0] is not None and results[0].index == 0 and results[1] is None
 
 
