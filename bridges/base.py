@@ -41,7 +41,7 @@ class CommandTimeout(BackendError):
 
 
 class CommandInterrupted(BackendError):
-    """emergency() cut a command short while it waited for its answer."""
+    """emergency() or cancel() cut a command short while it waited for its answer."""
 
 
 class CommandDenied(BackendError):
@@ -64,7 +64,10 @@ class Backend(Protocol):
     def land(self) -> None: ...
 
     def emergency(self) -> None:
-        """Motors off now, whatever the vehicle is doing."""
+        """Motors off now, whatever the vehicle is doing. Latches for the run and returns without
+        waiting for any answer (acks are logged when they come); a command in progress raises
+        CommandInterrupted, and no command asked before or after it (takeoff, arm, mode, land)
+        leaves the machine afterwards: the latch is checked as each datagram or message is sent."""
 
     def hold(self) -> None:
         """Hover in place: the streamed setpoint becomes zero."""
