@@ -34,8 +34,8 @@ _BENCH = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _BENCH]
 sys.path.insert(0, str(_BENCH.parent))
 
-from pose2drone.app.flight import Flight, FlightOptions  # noqa: E402
-from pose2drone.app.log_reader import read_log  # noqa: E402
+from pose2drone.flight.flight import Flight, FlightOptions  # noqa: E402
+from pose2drone.flightlog.reader import read_log  # noqa: E402
 from pose2drone.config import load_config  # noqa: E402
 from pose2drone.control.modes import Mode  # noqa: E402
 from pose2drone.sim.wall_clock import WallClockSim  # noqa: E402

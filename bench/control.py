@@ -25,8 +25,8 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _BENCH]
 sys.path.insert(0, str(_BENCH.parent))
 
 from pose2drone.config import Config  # noqa: E402
-from pose2drone.app.log_replay import LoggedVehicle  # noqa: E402
-from pose2drone.app.loop import Loop  # noqa: E402
+from pose2drone.flightlog.replay import LoggedVehicle  # noqa: E402
+from pose2drone.runtime.loop import Loop  # noqa: E402
 from pose2drone.control.modes import Mode  # noqa: E402
 from pose2drone.control.safety import SafetySupervisor, Situation  # noqa: E402
 from pose2drone.control.smoother import SetpointSmoother  # noqa: E402

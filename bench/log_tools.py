@@ -35,10 +35,10 @@ _BENCH = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _BENCH]
 sys.path.insert(0, str(_BENCH.parent))
 
-from pose2drone.app import foxglove_messages  # noqa: E402
-from pose2drone.app.flight_log import FlightLog  # noqa: E402
-from pose2drone.app.loop import ControlOutput  # noqa: E402
-from pose2drone.app.records import Distance, Event, FrameRecord, TickRecord  # noqa: E402
+from pose2drone.flightlog import foxglove_messages  # noqa: E402
+from pose2drone.flightlog.writer import FlightLog  # noqa: E402
+from pose2drone.runtime.loop import ControlOutput  # noqa: E402
+from pose2drone.runtime.records import Distance, Event, FrameRecord, TickRecord  # noqa: E402
 from pose2drone.config import Config  # noqa: E402
 from pose2drone.control.modes import Mode  # noqa: E402
 from pose2drone.control.safety import Action  # noqa: E402

@@ -32,9 +32,9 @@ sys.path.insert(0, str(_BENCH.parent))
 sys.path.insert(0, str(_BENCH))
 
 from app import Viewer, footage  # noqa: E402
-from pose2drone.app.flight import Flight, FlightOptions  # noqa: E402
-from pose2drone.app.log_reader import read_log  # noqa: E402
-from pose2drone.app.log_summary import summarize  # noqa: E402
+from pose2drone.flight.flight import Flight, FlightOptions  # noqa: E402
+from pose2drone.flightlog.reader import read_log  # noqa: E402
+from pose2drone.flightlog.summary import summarize  # noqa: E402
 from pose2drone.config import load_config  # noqa: E402
 from pose2drone.control.modes import Mode  # noqa: E402
 from pose2drone.sim.wall_clock import WallClockSim  # noqa: E402

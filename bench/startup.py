@@ -2,7 +2,7 @@
 interpreter of this venv (the median of several runs, wall time of the whole subprocess).
 
 `--help` builds the parser from every command module, so it measures what the commands import
-before they run; `import pose2drone.app.flight` is what `pose2drone fly` loads before it flies.
+before they run; `import pose2drone.flight.flight` is what `pose2drone fly` loads before it flies.
 Targets (issue 12): help_s ≤ 1.0 s, import_flight_s ≤ 1.5 s. `--json` prints one JSON object:
 help_s, import_flight_s, runs.
 
@@ -23,7 +23,7 @@ from pathlib import Path
 ENTRY_POINT = Path(sys.executable).with_name("pose2drone")
 COMMANDS = {
     "help_s": [str(ENTRY_POINT), "--help"],
-    "import_flight_s": [sys.executable, "-c", "import pose2drone.app.flight"],
+    "import_flight_s": [sys.executable, "-c", "import pose2drone.flight.flight"],
 }
 
 
@@ -45,7 +45,7 @@ def main() -> None:
         print(json.dumps(figures))
         return
     print(f"pose2drone --help: {figures['help_s']:.2f} s (target ≤ 1.0 s)")
-    print(f"import pose2drone.app.flight: {figures['import_flight_s']:.2f} s (target ≤ 1.5 s)")
+    print(f"import pose2drone.flight.flight: {figures['import_flight_s']:.2f} s (target ≤ 1.5 s)")
     print(f"median of {figures['runs']} runs each")
 
 

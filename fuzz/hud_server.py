@@ -16,7 +16,7 @@ from pathlib import Path
 import atheris
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-with atheris.instrument_imports(include=["pose2drone.app.hud", "http.server"]):
+with atheris.instrument_imports(include=["pose2drone.hud", "http.server"]):
     from fakes.garbage import HudGarbageRig
     from hud_stand_in import TOKEN
 

@@ -563,7 +563,7 @@ class SimConfig(Section):
 
 @dataclass(frozen=True)
 class AppConfig(Section):
-    """`pose2drone fly` (pose2drone/app/): the threads, the HUD, photos and the flight log."""
+    """`pose2drone fly` (pose2drone/flight/, hud/, flightlog/): the threads, the HUD, photos and the flight log."""
 
     # Faster than the camera, so a fresh perception result waits at most 20 ms for its tick.
     control_hz: float = setting(50.0, POSITIVE)

@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from app_support import SpyBackend
-from pose2drone.app.flight import Flight, FlightOptions, FlightResult
-from pose2drone.app.records import FrameRecord
+from pose2drone.flight.flight import Flight, FlightOptions, FlightResult
+from pose2drone.runtime.records import FrameRecord
 from pose2drone.config import Config
 from pose2drone.control.modes import Mode
 from pose2drone.types import Frame, GestureEvent, Observation, Setpoint, Telemetry

@@ -9,11 +9,11 @@ from pathlib import Path
 
 import numpy as np
 
-from pose2drone.app.flight_log import FlightLog
-from pose2drone.app.records import Distance, Event, FrameRecord, TickRecord
+from pose2drone.flightlog.writer import FlightLog
+from pose2drone.runtime.records import Distance, Event, FrameRecord, TickRecord
 from pose2drone.config import Config
-from pose2drone.app.log_replay import LoggedVehicle
-from pose2drone.app.loop import Loop
+from pose2drone.flightlog.replay import LoggedVehicle
+from pose2drone.runtime.loop import Loop
 from pose2drone.control.modes import Key, Mode
 from pose2drone.types import Box, GestureEvent, IdentityState, Observation, Skeleton, Telemetry, User
 

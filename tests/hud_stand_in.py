@@ -12,7 +12,8 @@ import cv2
 import numpy as np
 
 from pose2drone.config import AppConfig
-from pose2drone.app.hud import HudFeed, HudServer
+from pose2drone.hud.feed import HudFeed
+from pose2drone.hud.server import HudServer
 
 TOKEN = "s3cret-token-for-tests-0123456789"
 

@@ -13,8 +13,8 @@ from pathlib import Path
 import pytest
 
 from app_support import SpyBackend, photo_folder
-from pose2drone.app.flight import Flight, FlightOptions, default_pipeline
-from pose2drone.app.log_reader import LogError, read_log
+from pose2drone.flight.flight import Flight, FlightOptions, default_pipeline
+from pose2drone.flightlog.reader import LogError, read_log
 from pose2drone.config import load_config
 from pose2drone.control.modes import Mode
 from pose2drone.sim.drone import FlightPhase

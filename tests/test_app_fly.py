@@ -10,7 +10,7 @@ import pytest
 
 from app_support import photo_folder
 from fakes.harnesses import TelloHarness
-from pose2drone.app.log_reader import read_log
+from pose2drone.flightlog.reader import read_log
 from pose2drone.cli import main
 
 # Each photo is held for a second at 15 FPS: people holding a pose in front of the camera.

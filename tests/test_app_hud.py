@@ -12,7 +12,7 @@ import cv2
 import pytest
 
 from app_support import SpyBackend, photo_folder
-from pose2drone.app.flight import Flight, FlightOptions
+from pose2drone.flight.flight import Flight, FlightOptions
 from pose2drone.config import load_config
 from pose2drone.sim.wall_clock import WallClockSim
 

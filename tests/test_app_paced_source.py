@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pose2drone.app.paced_source import PacedSource
+from pose2drone.flight.paced_source import PacedSource
 from pose2drone.types import Frame
 from pose2drone.video.source import FrameSource, SourceStats
 

@@ -196,7 +196,7 @@ def test_a_mistake_is_one_line_and_a_code(stage: Stage, case) -> None:
 
 def test_the_tello_hint_is_its_wifi_when_it_is_the_real_address(stage: Stage) -> None:
     """No packet to the real Tello: the message is built from the address, not by trying it."""
-    from pose2drone.app.flight_errors import connect_error
+    from pose2drone.flight.errors import connect_error
     from pose2drone.config import Config
 
     message = str(connect_error("tello", Config(), None, TimeoutError("no 'ok'")))

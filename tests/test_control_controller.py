@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from pose2drone.config import Config
-from pose2drone.app.log_replay import LoggedVehicle
-from pose2drone.app.loop import Loop
+from pose2drone.flightlog.replay import LoggedVehicle
+from pose2drone.runtime.loop import Loop
 from pose2drone.control.modes import Command, Key, Mode
 from pose2drone.control.safety import Action
 from pose2drone.types import GestureEvent, Observation, Telemetry

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from pose2drone.config import Config, FeedForwardConfig
-from pose2drone.app.log_replay import LoggedVehicle
-from pose2drone.app.loop import Loop
+from pose2drone.flightlog.replay import LoggedVehicle
+from pose2drone.runtime.loop import Loop
 from pose2drone.control.modes import Mode
 from pose2drone.control.user_speed import OwnOdometry, UserSpeedEstimator
 from pose2drone.types import Observation, Telemetry

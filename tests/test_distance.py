@@ -238,7 +238,7 @@ def test_flying_never_imports_torch():
     import subprocess
     import sys
 
-    code = ("import sys, pose2drone.app.flight, pose2drone.cli; pose2drone.cli.build_parser(); from pose2drone.perception.distance.model import "
+    code = ("import sys, pose2drone.flight.flight, pose2drone.cli; pose2drone.cli.build_parser(); from pose2drone.perception.distance.model import "
             "load_model, shipped_model_path; load_model(shipped_model_path('regression')); "
             "print(sorted(m for m in ('torch', 'matplotlib') if m in sys.modules))")
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip() == "[]"

@@ -21,7 +21,7 @@ from fault_support import (
     sends,
     zero_from,
 )
-from pose2drone.app.log_reader import read_log
+from pose2drone.flightlog.reader import read_log
 from pose2drone.control.modes import Mode
 from pose2drone.sim.drone import FlightPhase
 from pose2drone.sim.wall_clock import WallClockSim

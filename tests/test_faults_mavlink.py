@@ -12,7 +12,7 @@ from app_support import SpyBackend
 from bridges.mavlink_protocol import PX4_MAIN_AUTO, PX4_SUB_LOITER, Autopilot, px4_custom_mode
 from fakes.harnesses import MavlinkHarness
 from fault_support import SCHEDULING_SLACK_S, Injection, ScriptedCamera, ScriptedPerson, fault_config, fly, moving_for
-from pose2drone.app.log_reader import read_log
+from pose2drone.flightlog.reader import read_log
 
 CONFIG = fault_config()
 # The harness's 0.3 s suits the bridge tests; a whole app on a loaded machine needs the slack of

@@ -11,8 +11,8 @@ import pytest
 
 from app_support import SpyBackend
 from fault_support import ScriptedCamera, fault_config, fly
-from pose2drone.app.log_reader import read_log
-from pose2drone.app.perception_pipeline import PerceptionPipeline
+from pose2drone.flightlog.reader import read_log
+from pose2drone.runtime.perception_pipeline import PerceptionPipeline
 from pose2drone.control.modes import Key, Mode
 from pose2drone.geometry.body import BodyParams
 from pose2drone.gestures.table import GestureTable

@@ -10,7 +10,7 @@ import numpy as np
 from app_support import SpyBackend
 from fakes.harnesses import TelloHarness
 from fault_support import SCHEDULING_SLACK_S, Injection, ScriptedCamera, ScriptedPerson, fault_config, fly
-from pose2drone.app.log_reader import read_log
+from pose2drone.flightlog.reader import read_log
 
 CONFIG = fault_config()
 # The bridge's default: ten state datagrams in a row must be lost before the link counts as lost.

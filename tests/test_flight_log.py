@@ -14,11 +14,11 @@ from pathlib import Path
 import pytest
 from flight_records import T0, Flight, simulated_flight, write_flight
 
-from pose2drone.app import flight_log
-from pose2drone.app.flight_log import FlightLog
-from pose2drone.app.log_reader import LogError, read_log
-from pose2drone.app.log_summary import summarize
-from pose2drone.app.records import Event
+from pose2drone.flightlog import writer as flight_log
+from pose2drone.flightlog.writer import FlightLog
+from pose2drone.flightlog.reader import LogError, read_log
+from pose2drone.flightlog.summary import summarize
+from pose2drone.runtime.records import Event
 from pose2drone.cli import main
 from pose2drone.config import Config, overlay
 
@@ -143,11 +143,11 @@ def test_a_file_that_is_not_mcap_is_a_clear_error(tmp_path: Path, capsys: pytest
 
 CHILD = """
 import json, os, sys, threading, time
-from pose2drone.app import flight_log
-from pose2drone.app.flight_log import FlightLog
-from pose2drone.app.records import Event, TickRecord
+from pose2drone.flightlog import writer as flight_log
+from pose2drone.flightlog.writer import FlightLog
+from pose2drone.runtime.records import Event, TickRecord
 from pose2drone.config import AppConfig, Config
-from pose2drone.app.loop import ControlOutput
+from pose2drone.runtime.loop import ControlOutput
 from pose2drone.control.modes import Mode
 from pose2drone.control.safety import Action
 from pose2drone.types import Setpoint, Telemetry
@@ -211,7 +211,7 @@ def test_a_full_disk_stops_the_log_without_raising(flight: Flight, tmp_path: Pat
     monkeypatch.setattr(flight_log, "open", lambda path, mode: io.BufferedWriter(FullDisk(path, mode), 1024),
                         raising=False)
     path = tmp_path / "full.mcap"
-    with caplog.at_level(logging.WARNING, logger="pose2drone.app.flight_log"):
+    with caplog.at_level(logging.WARNING, logger="pose2drone.flightlog.writer"):
         every_write = dataclasses.replace(flight.config, app=dataclasses.replace(flight.config.app, log_flush_s=0.0))
         log = FlightLog(path, every_write, flight.meta)
         assert log.failed is None

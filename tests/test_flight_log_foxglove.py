@@ -18,11 +18,11 @@ from mcap.writer import Writer
 
 from app_support import photo_folder
 from foxglove_client import FoxgloveClient
-from pose2drone.app.flight import Flight, FlightOptions
-from pose2drone.app.log_reader import open_log, read_log
-from pose2drone.app.log_replay import replay
-from pose2drone.app.log_summary import summarize
-from pose2drone.app.protobuf_messages import decoder
+from pose2drone.flight.flight import Flight, FlightOptions
+from pose2drone.flightlog.reader import open_log, read_log
+from pose2drone.flightlog.replay import replay
+from pose2drone.flightlog.summary import summarize
+from pose2drone.flightlog.protobuf_messages import decoder
 from pose2drone.config import Config, config_as_dict, load_config
 from pose2drone.control.modes import Mode
 from pose2drone.sim.wall_clock import WallClockSim
@@ -183,7 +183,7 @@ def test_a_log_from_before_foxglove_schemas_still_reads(tmp_path) -> None:
 def test_a_foxglove_port_in_use_is_one_line_before_any_vehicle_is_touched(tmp_path, nobody_registered) -> None:
     import socket
 
-    from pose2drone.app.flight_errors import FoxgloveUnavailable
+    from pose2drone.flight.errors import FoxgloveUnavailable
 
     with socket.socket() as taken:
         taken.bind(("127.0.0.1", 0))

@@ -7,8 +7,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from pose2drone.app import log_schemas as topics
-from pose2drone.app.log_schemas import PLOT_SCHEMAS, SCHEMAS
+from pose2drone.flightlog import schemas as topics
+from pose2drone.flightlog.schemas import PLOT_SCHEMAS, SCHEMAS
 
 LAYOUT = Path(__file__).resolve().parents[1] / "docs" / "foxglove-layout.json"
 WRITTEN = {value for name, value in vars(topics).items() if name.endswith("_TOPIC")} - {topics.EVENT_TOPIC}

@@ -116,7 +116,7 @@ def test_the_page_shows_a_fault_and_flashes_for_a_photo(page):
 
 
 def test_the_real_app_takes_off_on_t_and_stops_on_space(page, tmp_path):
-    from pose2drone.app.flight import Flight, FlightOptions
+    from pose2drone.flight.flight import Flight, FlightOptions
     from pose2drone.config import load_config
     from pose2drone.sim.wall_clock import WallClockSim
 
@@ -199,7 +199,7 @@ def test_warnings_show_once_with_count_and_times_and_a_refused_key_says_why(page
 
 
 def test_the_real_app_stopped_shows_disconnected_within_two_seconds(page, tmp_path):
-    from pose2drone.app.flight import Flight, FlightOptions
+    from pose2drone.flight.flight import Flight, FlightOptions
     from pose2drone.config import load_config
     from pose2drone.sim.wall_clock import WallClockSim
 
@@ -229,7 +229,7 @@ def test_the_real_app_stopped_shows_disconnected_within_two_seconds(page, tmp_pa
 
 
 def test_a_teaching_session_shows_its_prompt_in_place_of_the_flight_panels(page, tmp_path):
-    from pose2drone.app.teach_hud import TeachHud, TeachProgress
+    from pose2drone.hud.teach import TeachHud, TeachProgress
     from pose2drone.config import AppConfig
     from pose2drone.types import Frame, View
 

@@ -9,7 +9,9 @@ import pytest
 
 from hud_stand_in import TOKEN, Hud, serving
 from pose2drone.config import AppConfig
-from pose2drone.app.hud import HudFeed, HudServer, server as server_module
+from pose2drone.hud import server as server_module
+from pose2drone.hud.feed import HudFeed
+from pose2drone.hud.server import HudServer
 
 AUTH = {"X-Pose2drone-Token": TOKEN}
 

@@ -14,9 +14,10 @@ import pytest
 from app_support import wait_until
 from hud_stand_in import Hud, numbered_frame, serving
 from pose2drone.config import AppConfig
-from pose2drone.app.hud import HudFeed, feed as feed_module
-from pose2drone.app.hud.feed import USER_COLOUR, draw_overlays
-from pose2drone.app.records import FrameRecord
+from pose2drone.hud import feed as feed_module
+from pose2drone.hud.feed import HudFeed
+from pose2drone.hud.feed import USER_COLOUR, draw_overlays
+from pose2drone.runtime.records import FrameRecord
 from pose2drone.types import Box, IdentityState, Joint, Observation, Skeleton, User
 
 H, W = 240, 320

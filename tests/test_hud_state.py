@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from pose2drone.app.hud_state import WarningBoard, hud_state
-from pose2drone.app.loop import ControlOutput
+from pose2drone.hud.state import WarningBoard, hud_state
+from pose2drone.runtime.loop import ControlOutput
 from pose2drone.control.modes import Mode
 from pose2drone.control.safety import Action
 from pose2drone.types import HOVER, Telemetry

@@ -11,10 +11,10 @@ import pytest
 
 from app_support import wait_until
 from conftest import DATA
-from pose2drone.app.flight import Flight, FlightOptions, FlightResult
-from pose2drone.app.log_plot import height_battery_figure, plot_log
-from pose2drone.app.log_reader import LogError, read_log, with_records
-from pose2drone.app.log_summary import format_summary, summarize
+from pose2drone.flight.flight import Flight, FlightOptions, FlightResult
+from pose2drone.flightlog.plot import height_battery_figure, plot_log
+from pose2drone.flightlog.reader import LogError, read_log, with_records
+from pose2drone.flightlog.summary import format_summary, summarize
 from pose2drone.config import load_config
 from pose2drone.control.modes import Mode
 from pose2drone.sim.wall_clock import WallClockSim

@@ -14,10 +14,10 @@ import pytest
 
 from app_support import SpyBackend, wait_until
 from fault_support import ScriptedPerson
-from pose2drone.app.flight import Flight, FlightOptions, FlightResult
-from pose2drone.app.log_reader import read_log
-from pose2drone.app.loop import Loop
-from pose2drone.app.perception_pipeline import PerceptionPipeline
+from pose2drone.flight.flight import Flight, FlightOptions, FlightResult
+from pose2drone.flightlog.reader import read_log
+from pose2drone.runtime.loop import Loop
+from pose2drone.runtime.perception_pipeline import PerceptionPipeline
 from pose2drone.config import Config
 from pose2drone.control.modes import Key, Mode
 from pose2drone.control.safety import Action

@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 from flight_records import Flight, simulated_flight, write_flight
 
-from pose2drone.app.log_reader import LogError, read_log
-from pose2drone.app.log_replay import initial_mode, replay
+from pose2drone.flightlog.reader import LogError, read_log
+from pose2drone.flightlog.replay import initial_mode, replay
 from pose2drone.cli import main
 from pose2drone.config import Config, overlay
 from pose2drone.control.modes import Mode

@@ -18,9 +18,9 @@ import pytest
 
 from app_support import wait_until
 from conftest import DATA
-from pose2drone.app.hud.feed import USER_COLOUR, HudFeed, draw_overlays
-from pose2drone.app.records import FrameRecord
-from pose2drone.app.teach_hud import TeachHud, TeachProgress
+from pose2drone.hud.feed import USER_COLOUR, HudFeed, draw_overlays
+from pose2drone.runtime.records import FrameRecord
+from pose2drone.hud.teach import TeachHud, TeachProgress
 from pose2drone.cli import main
 from pose2drone.commands.gestures_teach import teach_session
 from pose2drone.commands.teach_recording import WEBCAM_PHASES, Phases, Recorder

@@ -12,8 +12,8 @@ from pathlib import Path
 import av
 
 from app_support import photo_folder
-from pose2drone.app.flight import Flight, FlightOptions
-from pose2drone.app.log_reader import read_log
+from pose2drone.flight.flight import Flight, FlightOptions
+from pose2drone.flightlog.reader import read_log
 from pose2drone.config import load_config
 from pose2drone.control.modes import Mode
 from pose2drone.sim.wall_clock import WallClockSim
@@ -80,7 +80,7 @@ CHILD = """
 import os, sys, time
 import numpy as np
 from pathlib import Path
-from pose2drone.app.video_recorder import VideoRecorder
+from pose2drone.flight.video_recorder import VideoRecorder
 
 recorder = VideoRecorder(Path(sys.argv[1]), fps=30)
 recorder.start(0.0)

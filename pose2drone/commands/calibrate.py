@@ -23,7 +23,7 @@ import platformdirs
 from bridges.base import BackendError
 from bridges.tello_calibration import Calibration, CalibrationPlan, calibrate
 from bridges.tello_udp import TelloBackend
-from pose2drone.app.backends import make_backend
+from pose2drone.flight.backends import make_backend
 from pose2drone.config import Config, ConfigError, load_config, overlay
 from pose2drone.errors import UserError
 

@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from pose2drone.app.backends import BACKENDS, SIMULATOR
+from pose2drone.flight.backends import BACKENDS, SIMULATOR
 from pose2drone.commands.arg_types import non_negative_int, port, positive_float, positive_int
 from pose2drone.config import Config, load_config
 from pose2drone.control.modes import Mode
@@ -88,7 +88,7 @@ def _check_user(config: Config) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from bridges.base import BackendError
-    from pose2drone.app.flight import Flight, FlightOptions
+    from pose2drone.flight.flight import Flight, FlightOptions
     from pose2drone.commands.sources import no_frames, open_source
 
     config = _config(args)

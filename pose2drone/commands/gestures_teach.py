@@ -14,7 +14,7 @@ from pose2drone.gestures.taught import check_action
 from pose2drone.perception.identity.templates import Templates, load_templates, save_templates
 
 if TYPE_CHECKING:
-    from pose2drone.app.teach_hud import TeachHud
+    from pose2drone.hud.teach import TeachHud
 
 
 def pick_user(templates: Templates, wanted: str) -> str:
@@ -30,7 +30,7 @@ def pick_user(templates: Templates, wanted: str) -> str:
 
 
 def run_teach(args: argparse.Namespace) -> int:
-    from pose2drone.app.teach_hud import TeachHud
+    from pose2drone.hud.teach import TeachHud
 
     check_action(args.action)  # before any frame is recorded
     config = load_config(args.config)

@@ -25,8 +25,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_summary(args: argparse.Namespace) -> int:
-    from pose2drone.app.log_reader import open_log, with_records
-    from pose2drone.app.log_summary import format_summary, summarize
+    from pose2drone.flightlog.reader import open_log, with_records
+    from pose2drone.flightlog.summary import format_summary, summarize
 
     figures = summarize(with_records(open_log(args.file)))  # a LogError is one line, exit 2
     print(json.dumps(figures) if args.json else format_summary(figures))
@@ -34,8 +34,8 @@ def run_summary(args: argparse.Namespace) -> int:
 
 
 def run_plot(args: argparse.Namespace) -> int:
-    from pose2drone.app.log_plot import plot_log  # matplotlib only where a plot is asked for
-    from pose2drone.app.log_reader import open_log, with_records
+    from pose2drone.flightlog.plot import plot_log  # matplotlib only where a plot is asked for
+    from pose2drone.flightlog.reader import open_log, with_records
 
     for path in plot_log(with_records(open_log(args.file)), Path(args.out) if args.out else Path(args.file).parent):
         print(path)

@@ -17,8 +17,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pose2drone.app.log_reader import open_log
-    from pose2drone.app.log_replay import replay
+    from pose2drone.flightlog.reader import open_log
+    from pose2drone.flightlog.replay import replay
 
     result = replay(open_log(args.file))  # a bad log raises LogError: one line, exit 2
     first = result.first

@@ -12,7 +12,7 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, ContextManager
 
-from pose2drone.app.teach_hud import TeachHud, TeachProgress
+from pose2drone.hud.teach import TeachHud, TeachProgress
 from pose2drone.commands.progress import progress, say
 from pose2drone.commands.sources import expected_frames, no_frames, open_source
 from pose2drone.config import Config

@@ -1,6 +1,6 @@
 """One control step: keys, the newest perception result and telemetry in; the smoothed setpoint
 and the command the keys ask for out, as an Intent. The supervisor is not in here: the loop
-(app/loop.py) puts every intent through it before anything reaches the vehicle."""
+(pose2drone/runtime/loop.py) puts every intent through it before anything reaches the vehicle."""
 
 from __future__ import annotations
 

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pose2drone.app.loop import ControlOutput, Loop
+from pose2drone.runtime.loop import ControlOutput, Loop
 from pose2drone.config import Config
 from pose2drone.control.modes import Key, Mode
 from pose2drone.geometry.camera import Intrinsics, PinholeCamera

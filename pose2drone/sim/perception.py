@@ -10,8 +10,8 @@ import math
 
 import numpy as np
 
-from pose2drone.app.perception_pipeline import PerceptionPipeline
-from pose2drone.app.records import FrameRecord
+from pose2drone.runtime.perception_pipeline import PerceptionPipeline
+from pose2drone.runtime.records import FrameRecord
 from pose2drone.config import Config
 from pose2drone.geometry.camera import PinholeCamera
 from pose2drone.perception.distance.estimator import DistanceEstimate

@@ -31,8 +31,8 @@ from bridges.tello_protocol import decode_reply, parse_state
 from bridges.tello_udp import TelloBackend
 from fakes.loopback import LOOPBACK, free_udp_port
 from hud_stand_in import serving
-from pose2drone.app.hud import server as hud_server
-from pose2drone.app.hud.server import MAX_BODY
+from pose2drone.hud import server as hud_server
+from pose2drone.hud.server import MAX_BODY
 from pose2drone.config import TelloConfig
 from pose2drone.control.modes import Key
 
@@ -315,7 +315,7 @@ class HudGarbageRig:
         self.port, self.token = self.hud.server.port, token
         self.auth = {} if token is None else {"X-Pose2drone-Token": token}
         self.errors = _ErrorRecords()
-        logger = logging.getLogger("pose2drone.app.hud")
+        logger = logging.getLogger("pose2drone.hud")
         self._stack.callback(logger.setLevel, logger.level)
         self._stack.callback(setattr, logger, "propagate", logger.propagate)
         self._stack.callback(logger.removeHandler, self.errors)

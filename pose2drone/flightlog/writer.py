@@ -41,8 +41,8 @@ from foxglove.channels import (
 )
 from foxglove.mcap import MCAPWriteOptions
 
-from pose2drone.app import foxglove_messages as fm
-from pose2drone.app.log_schemas import (
+from pose2drone.flightlog import foxglove_messages as fm
+from pose2drone.flightlog.schemas import (
     ANNOTATIONS_TOPIC,
     CONFIG_TOPIC,
     FRAME_TOPIC,
@@ -57,7 +57,7 @@ from pose2drone.app.log_schemas import (
     TF_TOPIC,
     TICK_TOPIC,
 )
-from pose2drone.app.records import Event, FrameRecord, TickRecord, strict_json
+from pose2drone.runtime.records import Event, FrameRecord, TickRecord, strict_json
 from pose2drone.config import Config, config_as_dict
 
 # Images waiting for the JPEG encoder; one more is left out (a second of a loaded machine at 8 FPS).

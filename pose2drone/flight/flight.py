@@ -3,7 +3,7 @@
 Threads: the source's own reader (live sources) or a paced recording; the perception worker on
 the newest frame; the control loop at `app.control_hz` in the calling thread, reading the newest
 perception result (it never waits on the camera); a command runner for the calls that block
-(takeoff, land); the HUD's server. Every tick is one step of the shared Loop (app/loop.py):
+(takeoff, land); the HUD's server. Every tick is one step of the shared Loop (pose2drone/runtime/loop.py):
 controller → smoother → supervisor → backend, commands through the same supervisor; it goes into
 the flight log with the frames, events and refusals.
 
@@ -40,23 +40,23 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from bridges.base import Backend, BackendError
-from pose2drone.app.backends import make_backend
-from pose2drone.app.flight_errors import VehicleUnreachable, connect_error
-from pose2drone.app.flight_log import FlightLog
-from pose2drone.app.hud.feed import HudFeed
-from pose2drone.app.hud.serve import open_hud
-from pose2drone.app.hud.server import HudServer
-from pose2drone.app.hud_state import WarningBoard, hud_state
-from pose2drone.app.keys import KeyInbox
-from pose2drone.app.live_server import LiveServer
-from pose2drone.app.loop import ControlOutput, Loop
-from pose2drone.app.paced_source import PacedSource
-from pose2drone.app.perception_pipeline import PerceptionPipeline
-from pose2drone.app.photos import save_photo
-from pose2drone.app.records import Event, FrameRecord, TickRecord
-from pose2drone.app.video_recorder import VideoRecorder, elapsed_s
-from pose2drone.app.warning_tap import WarningTap
-from pose2drone.app.workers import CommandRunner, PerceptionWorker
+from pose2drone.flight.backends import make_backend
+from pose2drone.flight.errors import VehicleUnreachable, connect_error
+from pose2drone.flightlog.writer import FlightLog
+from pose2drone.hud.feed import HudFeed
+from pose2drone.hud.serve import open_hud
+from pose2drone.hud.server import HudServer
+from pose2drone.hud.state import WarningBoard, hud_state
+from pose2drone.flight.keys import KeyInbox
+from pose2drone.flight.live_server import LiveServer
+from pose2drone.runtime.loop import ControlOutput, Loop
+from pose2drone.flight.paced_source import PacedSource
+from pose2drone.runtime.perception_pipeline import PerceptionPipeline
+from pose2drone.flight.photos import save_photo
+from pose2drone.runtime.records import Event, FrameRecord, TickRecord
+from pose2drone.flight.video_recorder import VideoRecorder, elapsed_s
+from pose2drone.flight.warning_tap import WarningTap
+from pose2drone.flight.workers import CommandRunner, PerceptionWorker
 from pose2drone.config import CameraProfile, Config
 from pose2drone.control.modes import Command, Key, Mode
 from pose2drone.control.safety import Action

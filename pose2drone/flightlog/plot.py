@@ -10,7 +10,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from pose2drone.app.log_scan import FlightRecords, FlightScan, Series, scan
+from pose2drone.flightlog.scan import FlightRecords, FlightScan, Series, scan
 
 AXES = (("forward", "forward (m/s)"), ("right", "right (m/s)"), ("up", "up (m/s)"), ("yaw_rate_dps", "yaw (deg/s)"))
 COMMAND_COLOURS = {"takeoff": "tab:green", "land": "tab:brown", "hold": "tab:olive", "emergency": "tab:red"}

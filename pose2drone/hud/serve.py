@@ -7,9 +7,9 @@ import errno
 import secrets
 from collections.abc import Callable
 
-from pose2drone.app.hud.feed import HudFeed
-from pose2drone.app.hud.guard import is_loopback
-from pose2drone.app.hud.server import HudServer
+from pose2drone.hud.feed import HudFeed
+from pose2drone.hud.guard import is_loopback
+from pose2drone.hud.server import HudServer
 from pose2drone.config import AppConfig
 from pose2drone.errors import UserError
 

@@ -1,5 +1,5 @@
 """One frame through the whole perception stack: pose → the user → view → gesture and distance.
-No threads here (app/workers.py runs it); one FrameRecord out per frame. The app runs it on
+No threads here (pose2drone/flight/workers.py runs it); one FrameRecord out per frame. The app runs it on
 camera frames; the simulator on its rendered skeletons, handing in its own pose step."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ import time
 from collections.abc import Callable
 from typing import Protocol
 
-from pose2drone.app.records import Distance, Forming, FrameRecord
+from pose2drone.runtime.records import Distance, Forming, FrameRecord
 from pose2drone.config import CameraProfile, Config
 from pose2drone.gestures.recognizer import GestureRecognizer
 from pose2drone.gestures.taught import TaughtGesture

@@ -20,8 +20,8 @@ from mcap.records import Channel, Message, Schema
 from google.protobuf.message import DecodeError
 from mcap.stream_reader import StreamReader
 
-from pose2drone.app.log_schemas import CONFIG_TOPIC, EVENT_TOPIC, FRAME_TOPIC, LOG_TOPIC, TICK_TOPIC
-from pose2drone.app.protobuf_messages import decoder
+from pose2drone.flightlog.schemas import CONFIG_TOPIC, EVENT_TOPIC, FRAME_TOPIC, LOG_TOPIC, TICK_TOPIC
+from pose2drone.flightlog.protobuf_messages import decoder
 from pose2drone.config import Config, ConfigError, overlay
 from pose2drone.errors import UserError
 

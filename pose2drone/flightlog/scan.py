@@ -11,7 +11,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any, Protocol
 
-from pose2drone.app.log_reader import EVENT, FRAME, TICK
+from pose2drone.flightlog.reader import EVENT, FRAME, TICK
 from pose2drone.config import Config
 
 AXES = ("forward", "right", "up", "yaw_rate_dps")

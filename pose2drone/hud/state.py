@@ -7,8 +7,8 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from pose2drone.app.records import FrameRecord, number, setpoint_json, telemetry_json
-from pose2drone.app.loop import ControlOutput
+from pose2drone.runtime.records import FrameRecord, number, setpoint_json, telemetry_json
+from pose2drone.runtime.loop import ControlOutput
 from pose2drone.types import Telemetry
 
 

@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from pose2drone.app.loop import ControlOutput
+from pose2drone.runtime.loop import ControlOutput
 from pose2drone.types import GestureEvent, Observation, Setpoint, Skeleton, Telemetry, User
 
 

@@ -27,7 +27,7 @@ from foxglove.messages import (
     Vector3,
 )
 
-from pose2drone.app.records import Event, FrameRecord, strict_json
+from pose2drone.runtime.records import Event, FrameRecord, strict_json
 from pose2drone.perception.drawing import LIMBS
 from pose2drone.types import Skeleton
 

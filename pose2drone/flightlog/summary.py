@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections import Counter
 from typing import Any
 
-from pose2drone.app.log_scan import FlightRecords, scan
+from pose2drone.flightlog.scan import FlightRecords, scan
 
 
 def _rate(span: tuple[float, float] | None, count: int) -> float:

@@ -9,7 +9,7 @@ import threading
 import time
 from collections.abc import Callable
 
-from pose2drone.app.records import FrameRecord
+from pose2drone.runtime.records import FrameRecord
 from pose2drone.types import Frame, Telemetry
 from pose2drone.video.source import FrameSource
 

@@ -23,8 +23,8 @@ from pathlib import Path
 from typing import Any
 from urllib.parse import parse_qs, quote, urlsplit
 
-from pose2drone.app.hud.feed import HudFeed
-from pose2drone.app.hud.guard import Guard, Refusal, is_loopback
+from pose2drone.hud.feed import HudFeed
+from pose2drone.hud.guard import Guard, Refusal, is_loopback
 from pose2drone.control.modes import Key
 
 log = logging.getLogger(__name__)

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import foxglove
 
-from pose2drone.app.flight_errors import FoxgloveUnavailable
+from pose2drone.flight.errors import FoxgloveUnavailable
 
 
 class LiveServer:

@@ -18,7 +18,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from pose2drone.app.records import FrameRecord
+from pose2drone.runtime.records import FrameRecord
 from pose2drone.config import AppConfig
 from pose2drone.perception.drawing import LIMBS, draw_skeleton
 from pose2drone.types import Box, Skeleton, User

@@ -10,10 +10,10 @@ from dataclasses import dataclass
 from typing import Any
 
 from bridges.base import BackendBase
-from pose2drone.app.log_reader import TICK, LogError
-from pose2drone.app.log_scan import FlightRecords
-from pose2drone.app.loop import Loop
-from pose2drone.app.records import observation_from_json, setpoint_json, telemetry_from_json
+from pose2drone.flightlog.reader import TICK, LogError
+from pose2drone.flightlog.scan import FlightRecords
+from pose2drone.runtime.loop import Loop
+from pose2drone.runtime.records import observation_from_json, setpoint_json, telemetry_from_json
 from pose2drone.control.modes import Key, Mode
 from pose2drone.types import Setpoint, Telemetry
 

@@ -12,8 +12,8 @@ from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from pose2drone.app.hud.serve import open_hud
-from pose2drone.app.records import FrameRecord
+from pose2drone.hud.serve import open_hud
+from pose2drone.runtime.records import FrameRecord
 from pose2drone.config import AppConfig
 from pose2drone.types import Frame, Observation, Skeleton, User, View
 
