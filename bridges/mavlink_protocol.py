@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import enum
 import math
+import struct
 from types import MappingProxyType
 
 from pymavlink.dialects.v20 import ardupilotmega as mav
@@ -115,6 +116,21 @@ def set_mode_params(autopilot: Autopilot, mode: str) -> tuple[float, float, floa
 def body_velocity(setpoint: Setpoint) -> tuple[float, float, float, float]:
     """(vx, vy, vz, yaw_rate) for SET_POSITION_TARGET_LOCAL_NED in a body frame: z down, rad/s."""
     return setpoint.forward, setpoint.right, 0.0 - setpoint.up, math.radians(setpoint.yaw_rate_dps)
+
+
+_INTEGER_PARAMS = frozenset({
+    mav.MAV_PARAM_TYPE_UINT8, mav.MAV_PARAM_TYPE_INT8, mav.MAV_PARAM_TYPE_UINT16, mav.MAV_PARAM_TYPE_INT16,
+    mav.MAV_PARAM_TYPE_UINT32, mav.MAV_PARAM_TYPE_INT32,
+})  # fmt: skip
+
+
+def decode_param(autopilot: Autopilot, raw: float, param_type: int) -> float:
+    """A PARAM_VALUE's value: PX4 carries an integer's bytes in the float field
+    (MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE), ArduPilot the integer cast to a float (C_CAST)."""
+    if autopilot is Autopilot.PX4 and param_type in _INTEGER_PARAMS:
+        signed = param_type in (mav.MAV_PARAM_TYPE_INT8, mav.MAV_PARAM_TYPE_INT16, mav.MAV_PARAM_TYPE_INT32)
+        return float(int.from_bytes(struct.pack("<f", raw), "little", signed=signed))
+    return float(raw)
 
 
 def result_name(result: int) -> str:

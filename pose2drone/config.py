@@ -211,8 +211,12 @@ class MavlinkConfig(Section):
     source_component: int = setting(191, between(0, 255))
     heartbeat_hz: float = setting(1.0, POSITIVE)
     setpoint_rate_hz: float = setting(20.0, POSITIVE)
-    # Vehicle heartbeat silent this long = link lost.
-    link_timeout_s: float = setting(2.0, POSITIVE)
+    # The link counts as lost once link_missed_heartbeats heartbeats in a row are missing at the
+    # vehicle's own measured rate (plus half a period for jitter), and never sooner than
+    # link_timeout_s: 3.5 s at PX4's and ArduPilot's 1 Hz, as QGroundControl judges it (3.5 s) and
+    # within PX4/QGC practice of 3-5 s; one or two lost heartbeats never read as a lost link.
+    link_timeout_s: float = setting(3.0, POSITIVE)
+    link_missed_heartbeats: int = setting(3, POSITIVE)
     connect_timeout_s: float = setting(10.0, POSITIVE)
     ack_timeout_s: float = setting(1.0, POSITIVE)
     retries: int = setting(3, NOT_NEGATIVE)

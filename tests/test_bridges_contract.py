@@ -8,7 +8,7 @@ import time
 
 import pytest
 from fakes.clock import SteerableClock
-from fakes.harnesses import HARNESS_NAMES, LINK_TIMEOUT_S, Harness, Pose, make_harness
+from fakes.harnesses import HARNESS_NAMES, Harness, Pose, make_harness
 
 from bridges.base import Backend, BackendError, CommandDenied, ConnectFailed, NotConnected
 from pose2drone.types import HOVER, Setpoint
@@ -174,33 +174,43 @@ def test_emergency_reaches_the_wire_at_once_and_stops_the_motors(flying: Harness
     assert not [sp for t, sp in flying.wire_setpoints() if t > flying.emergency_times()[0] and not sp.is_zero]
 
 
-def test_link_loss_is_reported_within_the_timeout_and_motion_stops(flying: Harness) -> None:
-    flying.backend.send(Setpoint(forward=0.4))
-    assert flying.wait_for(lambda: any(not sp.is_zero for _, sp in flying.wire_setpoints()))
-    flying.set_silent(True)
-    assert flying.wait_for(lambda: not flying.backend.telemetry().link_alive, LINK_TIMEOUT_S + 2.0)
-    t_lost = time.monotonic()
-    after = zeros_from(flying, t_lost)
-    assert all(sp.is_zero for sp in after), "motion still streamed after link loss"
-    with pytest.raises(BackendError):
+@pytest.mark.parametrize("name", HARNESS_NAMES)
+def test_link_loss_is_reported_within_the_timeout_and_motion_stops(name: str) -> None:
+    """On the bridge's clock, frozen once motion flows and stepped past the bound (a MAVLink
+    vehicle's is seconds at its real 1 Hz heartbeat): no real wait stands in for the timeout."""
+    clock = SteerableClock()
+    with make_harness(name, clock=clock) as flying:
+        flying.backend.connect()
         flying.backend.takeoff()
-    flying.set_silent(False)
-    assert flying.wait_for(lambda: flying.backend.telemetry().link_alive)
+        flying.backend.send(Setpoint(forward=0.4))
+        assert flying.wait_for(lambda: any(not sp.is_zero for _, sp in flying.wire_setpoints()))
+        frozen = clock.freeze()
+        flying.set_silent(True)
+        clock.set(frozen + flying.link_bound_s() + 0.001)
+        assert not flying.backend.telemetry().link_alive
+        t_lost = time.monotonic()
+        after = zeros_from(flying, t_lost)
+        assert all(sp.is_zero for sp in after), "motion still streamed after link loss"
+        with pytest.raises(BackendError):
+            flying.backend.takeoff()
+        flying.set_silent(False)
+        assert flying.wait_for(lambda: flying.backend.telemetry().link_alive)
 
 
 @pytest.mark.parametrize("name", HARNESS_NAMES)
 def test_link_loss_is_reported_exactly_at_the_timeout(name: str) -> None:
     """The bound, on the bridge's own clock frozen: every datagram still arriving is stamped at the
-    freeze, so the link is alive link_timeout_s after it and lost just past it."""
+    freeze, so the link is alive link_bound_s after it and lost just past it."""
     clock = SteerableClock()
     with make_harness(name, clock=clock) as rig:
         rig.backend.connect()
         frozen = clock.freeze()
         assert rig.wait_for(lambda: rig.link_age_s() == 0.0)  # heard at the freeze
         rig.set_silent(True)
-        clock.set(frozen + LINK_TIMEOUT_S - 1e-9)  # (less a rounding error of the sum)
+        bound = rig.link_bound_s()
+        clock.set(frozen + bound - 1e-9)  # (less a rounding error of the sum)
         assert rig.backend.telemetry().link_alive
-        clock.set(frozen + LINK_TIMEOUT_S + 0.001)
+        clock.set(frozen + bound + 0.001)
         assert not rig.backend.telemetry().link_alive
 
 

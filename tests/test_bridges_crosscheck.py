@@ -146,7 +146,7 @@ FIELDS = ("coordinate_frame", "type_mask", "vx", "vy", "vz", "yaw_rate", "target
 
 
 def test_mavsdk_discovers_the_fake_px4_and_sends_the_same_body_velocity_as_our_bridge() -> None:
-    with FakeVehicle(Autopilot.PX4) as fake:
+    with FakeVehicle(Autopilot.PX4.value) as fake:
         port = free_udp_port()
         fake.add_peer((LOOPBACK, port))
         is_autopilot, reference = mavsdk_setpoints(fake, port)

@@ -9,7 +9,8 @@ import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mav
 
 from app_support import SpyBackend
-from bridges.mavlink_protocol import PX4_MAIN_AUTO, PX4_SUB_LOITER, Autopilot, px4_custom_mode
+from bridges.mavlink_protocol import Autopilot
+from fakes.fake_vehicle import custom_mode_of
 from fakes.harnesses import MavlinkHarness
 from fault_support import SCHEDULING_SLACK_S, Injection, ScriptedCamera, ScriptedPerson, fault_config, fly, moving_for
 from pose2drone.app.log_reader import read_log
@@ -21,12 +22,17 @@ LINK_TIMEOUT_S = 1.0
 # How long a stop waits for a lost link before leaving the vehicle to its own failsafe, as
 # docs/safety.md states it (the test's own figure: it must not follow the code's constant).
 LINK_WAIT_S = 5.0
-HEARTBEAT_S = 0.1  # the fake's heartbeat period
+# The fake's heartbeat period for the faults that silence it: at 10 Hz the measured rate puts the
+# link bound at its floor, LINK_TIMEOUT_S, so a silence is judged in 1 s of real time; the rule at
+# the real 1 Hz (3.5 s) is pinned on a stepped clock in test_mavlink_link_loss.py.
+HEARTBEAT_S = 0.1
+# PX4's and ArduPilot's own rate, for the pilot taking over: the switch shows in the next one.
+REAL_HEARTBEAT_S = 1.0
 STREAM_S = 1.0 / MavlinkHarness.rate_hz
 # A mode a pilot switches to with the RC: PX4's position control, ArduPilot's LOITER.
-PILOT_MODE = {Autopilot.PX4: (px4_custom_mode(3), "POSCTL"), Autopilot.ARDUPILOT: (5, "LOITER")}
+PILOT_MODE = {Autopilot.PX4: "POSCTL", Autopilot.ARDUPILOT: "LOITER"}
 # What a freshly booted autopilot reports: PX4 AUTO_LOITER, ArduPilot STABILIZE.
-BOOT_MODE = {Autopilot.PX4: px4_custom_mode(PX4_MAIN_AUTO, PX4_SUB_LOITER), Autopilot.ARDUPILOT: 0}
+BOOT_MODE = {Autopilot.PX4: "AUTO_LOITER", Autopilot.ARDUPILOT: "STABILIZE"}
 AUTOPILOTS = [Autopilot.PX4, Autopilot.ARDUPILOT]
 
 
@@ -60,7 +66,7 @@ def fault_texts(result) -> list[str]:
 
 
 def test_a_silent_vehicle_gets_zero_setpoints_and_the_app_stops_non_zero(tmp_path, record_property):
-    with MavlinkHarness(Autopilot.PX4, link_timeout_s=LINK_TIMEOUT_S) as harness:
+    with MavlinkHarness(Autopilot.PX4, heartbeat_hz=1 / HEARTBEAT_S, link_timeout_s=LINK_TIMEOUT_S) as harness:
         spy = SpyBackend(harness.backend)
         silence = Injection(under_control(harness, spy), lambda: setattr(harness.fake, "silent", True))
         result = follow(harness, spy, tmp_path, (silence,))
@@ -91,13 +97,13 @@ def reboot(harness: MavlinkHarness, autopilot: Autopilot, silent_s: float) -> No
     with fake._lock:
         fake.armed, fake.down_m, fake.target_down_m = False, 0.0, None
         fake.velocity_ned = (0.0, 0.0, 0.0, 0.0)
-        fake.custom_mode = BOOT_MODE[autopilot]
+        fake.custom_mode = custom_mode_of(autopilot.value, BOOT_MODE[autopilot])
     fake.silent = False
 
 
 @pytest.mark.parametrize("autopilot", AUTOPILOTS, ids=lambda a: a.value)
 def test_a_rebooted_vehicle_is_neither_rearmed_nor_commanded(tmp_path, autopilot, record_property):
-    with MavlinkHarness(autopilot, link_timeout_s=LINK_TIMEOUT_S) as harness:
+    with MavlinkHarness(autopilot, heartbeat_hz=1 / HEARTBEAT_S, link_timeout_s=LINK_TIMEOUT_S) as harness:
         spy = SpyBackend(harness.backend)
         silent_s = 1.0
         rebooting = Injection(under_control(harness, spy), lambda: reboot(harness, autopilot, silent_s))
@@ -139,26 +145,21 @@ def test_a_refused_mode_is_a_warning_and_no_motion(tmp_path, autopilot):
 
 @pytest.mark.parametrize("autopilot", AUTOPILOTS, ids=lambda a: a.value)
 def test_a_pilot_taking_over_gets_no_more_commands_from_us(tmp_path, autopilot, record_property):
-    custom, name = PILOT_MODE[autopilot]
-    with MavlinkHarness(autopilot, link_timeout_s=LINK_TIMEOUT_S) as harness:
+    name = PILOT_MODE[autopilot]
+    with MavlinkHarness(autopilot, link_timeout_s=LINK_TIMEOUT_S) as harness:  # heartbeats at the real 1 Hz
         spy = SpyBackend(harness.backend)
-
-        def take_over() -> None:
-            with harness.fake._lock:
-                harness.fake.custom_mode = custom
-
-        pilot = Injection(under_control(harness, spy), take_over)
+        pilot = Injection(under_control(harness, spy), lambda: harness.fake.switch_mode(name))
         result = follow(harness, spy, tmp_path, (pilot,))
 
         assert pilot.t is not None
         assert result.code == 1 and "taken over" in result.reason and name in result.reason
         last = max((t for t, _ in setpoints_after(harness, pilot.t)), default=pilot.t) - pilot.t
         record_property("time_to_safe_s", round(last, 3))
-        assert last <= HEARTBEAT_S + STREAM_S + SCHEDULING_SLACK_S
+        assert last <= REAL_HEARTBEAT_S + STREAM_S + SCHEDULING_SLACK_S
         assert commands_after(harness, pilot.t) == []  # no land, no mode change of ours
         assert not spy.named("land") and not spy.named("hold")
         assert harness.fake.mode == name and harness.fake.armed
         assert any("taken over" in text for text in fault_texts(result))
         to_exit = spy.named("close")[0][0] - pilot.t
         record_property("time_to_exit_s", round(to_exit, 3))
-        assert to_exit <= HEARTBEAT_S + STREAM_S + SCHEDULING_SLACK_S + 0.1
+        assert to_exit <= REAL_HEARTBEAT_S + STREAM_S + SCHEDULING_SLACK_S + 0.1

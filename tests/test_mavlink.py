@@ -12,6 +12,7 @@ import pytest
 from app_support import wait_until
 from fakes.clock import SteerableClock
 from fakes.loopback import LOOPBACK, free_udp_port
+from fakes.fake_vehicle import ARDUPILOT, PX4, FakeVehicle, mode_called
 from fakes.harnesses import MavlinkHarness
 from pymavlink.dialects.v20 import ardupilotmega as mav
 
@@ -74,8 +75,9 @@ def command_log(rig: MavlinkHarness) -> list[tuple[float, str]]:
     for r in rig.fake.messages("COMMAND_LONG"):
         m = r.msg
         if m.command == mav.MAV_CMD_DO_SET_MODE:
-            custom = px4_custom_mode(int(m.param2), int(m.param3)) if rig.fake.autopilot is Autopilot.PX4 else int(m.param2)
-            out.append((r.t, "mode " + mode_name(rig.fake.autopilot, custom)))
+            px4 = rig.fake.autopilot == PX4
+            custom = (int(m.param2) << 16 | int(m.param3) << 24) if px4 else int(m.param2)
+            out.append((r.t, "mode " + mode_called(rig.fake.autopilot, custom)))
         elif m.command != mav.MAV_CMD_SET_MESSAGE_INTERVAL:
             out.append((r.t, mav.enums["MAV_CMD"][m.command].name))
     return out
@@ -187,7 +189,7 @@ def test_emergency_is_a_forced_disarm_even_in_flight() -> None:
         rig.backend.emergency()
         disarms = [r.msg for r in rig.fake.messages("COMMAND_LONG") if r.msg.command == mav.MAV_CMD_COMPONENT_ARM_DISARM]
         assert (disarms[-1].param1, disarms[-1].param2) == (0.0, 21196.0)
-        assert not rig.fake.armed
+        assert rig.wait_for(lambda: not rig.fake.armed)  # emergency() does not wait for the ack
 
 
 def test_emergency_during_takeoff_cuts_it_short_and_nothing_streams_after() -> None:
@@ -208,7 +210,7 @@ def test_emergency_during_takeoff_cuts_it_short_and_nothing_streams_after() -> N
         flight.join(timeout=10.0)  # a hang guard: the outcome says what ended the takeoff
         assert not flight.is_alive(), "takeoff kept waiting after the emergency"
         assert len(outcome) == 1 and isinstance(outcome[0], CommandInterrupted)
-        assert not rig.fake.armed and not rig.wire_setpoints()
+        assert rig.wait_for(lambda: not rig.fake.armed) and not rig.wire_setpoints()
 
 
 # -- link, garbage, failover ---------------------------------------------------------------------
@@ -232,9 +234,7 @@ def test_bad_crc_and_unknown_ids_are_counted_as_bad_data() -> None:
 
 
 def test_udpout_connection_string_reaches_a_vehicle_that_waits_to_be_called() -> None:
-    from fakes.fake_vehicle import FakeVehicle
-
-    with FakeVehicle(Autopilot.ARDUPILOT) as fake:  # no peers: it answers whoever writes
+    with FakeVehicle(ARDUPILOT) as fake:  # no peers: it answers whoever writes
         config = MavlinkConfig(connect=f"udpout:{LOOPBACK}:{fake.port}", connect_timeout_s=2.0, heartbeat_hz=5.0)
         with MavlinkBackend(config) as backend:
             assert backend.autopilot is Autopilot.ARDUPILOT
@@ -276,9 +276,7 @@ class TcpToUdpRelay:
 
 
 def test_tcp_connection_string_reaches_the_vehicle() -> None:
-    from fakes.fake_vehicle import FakeVehicle
-
-    with FakeVehicle(Autopilot.PX4) as fake:
+    with FakeVehicle(PX4) as fake:
         relay = TcpToUdpRelay(fake.port)
         relay.thread.start()
         try:
@@ -366,28 +364,6 @@ def test_fake_px4_refuses_offboard_after_half_a_second_of_priming_and_the_bridge
         rig.backend.connect()
         rig.backend.takeoff()
         assert rig.fake.mode == "OFFBOARD" and rig.backend.telemetry().in_air
-
-
-@pytest.mark.parametrize("autopilot", [Autopilot.PX4, Autopilot.ARDUPILOT], ids=lambda a: a.value)
-@pytest.mark.parametrize("link_timeout_s", [None, 2.0], ids=["harness", "default"])
-def test_link_lost_exactly_link_timeout_after_the_last_heartbeat(autopilot: Autopilot, link_timeout_s) -> None:
-    """On the bridge's clock, frozen: every heartbeat still arriving is stamped at the freeze.
-    The default is two seconds of heartbeat silence."""
-    clock = SteerableClock()
-    if link_timeout_s is not None:
-        assert MavlinkConfig().link_timeout_s == link_timeout_s
-    timeout = {} if link_timeout_s is None else {"link_timeout_s": link_timeout_s}
-    with MavlinkHarness(autopilot, clock=clock, **timeout) as rig:
-        rig.backend.connect()
-        frozen = clock.freeze()
-        assert rig.wait_for(lambda: rig.backend._link.status().heartbeat_age_s == 0.0)  # one at the freeze
-        rig.fake.silent = True
-        clock.set(frozen + rig.config.link_timeout_s - 1e-9)  # (less a rounding error of the sum)
-        assert rig.backend.telemetry().link_alive
-        clock.set(frozen + rig.config.link_timeout_s + 0.001)
-        assert not rig.backend.telemetry().link_alive
-        with pytest.raises(LinkLost):
-            rig.backend.takeoff()
 
 
 def test_priming_for_a_second_or_less_is_refused_up_front() -> None:

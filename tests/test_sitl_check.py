@@ -39,7 +39,7 @@ def config_file(tmp_path: Path) -> str:
 
 
 def sitl_check(tmp_path: Path, autopilot: Autopilot, capsys: pytest.CaptureFixture[str], fake_setup=None):  # type: ignore[no-untyped-def]
-    with FakeVehicle(autopilot) as fake:
+    with FakeVehicle(autopilot.value) as fake:
         port = free_udp_port()
         fake.add_peer((LOOPBACK, port))
         if fake_setup:
@@ -74,7 +74,7 @@ def test_a_refused_step_fails_lands_and_skips_the_rest(tmp_path: Path, capsys) -
 
 
 def test_the_wrong_autopilot_fails_at_connect(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
-    with FakeVehicle(Autopilot.ARDUPILOT) as fake:
+    with FakeVehicle(Autopilot.ARDUPILOT.value) as fake:
         port = free_udp_port()
         fake.add_peer((LOOPBACK, port))
         code = main(["--config", config_file(tmp_path), "sitl-check", "--backend", "px4",

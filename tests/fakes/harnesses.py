@@ -78,6 +78,10 @@ class Harness(abc.ABC):
     def link_age_s(self) -> float:
         """On the bridge's clock, how long ago it last heard the vehicle (state / heartbeat)."""
 
+    @abc.abstractmethod
+    def link_bound_s(self) -> float:
+        """How old link_age_s may grow before the bridge reports the link lost."""
+
     def wait_for(self, predicate, timeout_s: float = 2.0) -> bool:  # type: ignore[no-untyped-def]
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
@@ -157,24 +161,27 @@ class TelloHarness(Harness):
         with self.backend._changed:
             return self.backend._clock() - self.backend._state_t
 
+    def link_bound_s(self) -> float:
+        return self.config.link_timeout_s
+
 
 class MavlinkHarness(Harness):
     rate_hz = 20.0
     resolution = Setpoint(1e-6, 1e-6, 1e-6, 1e-4)
 
-    def __init__(self, autopilot: Autopilot, clock=time.monotonic, **config: object) -> None:  # type: ignore[no-untyped-def]
-        """clock: the bridge's."""
+    def __init__(self, autopilot: Autopilot, clock=time.monotonic, heartbeat_hz: float = 1.0,  # type: ignore[no-untyped-def]
+                 **config: object) -> None:  # fmt: skip
+        """clock: the bridge's; heartbeat_hz: the fake's (PX4's and ArduPilot's real 1 Hz unless a test
+        needs a faster one)."""
         self.name = self.vehicle = autopilot.value
-        self.fake = FakeVehicle(autopilot)
-        # Chosen once the fake holds its own port: a port probed before could be handed to the fake.
-        port = free_udp_port()
-        self.fake.add_peer((LOOPBACK, port))
-        self.config = MavlinkConfig(**{**self.test_config(port), **config})  # type: ignore[arg-type]
+        self.fake = FakeVehicle(autopilot.value, heartbeat_hz=heartbeat_hz)
+        self.config = MavlinkConfig(**{**self.test_config(self.fake.port), **config})  # type: ignore[arg-type]
         self.backend = MavlinkBackend(self.config, clock=clock)
 
     def test_config(self, port: int) -> dict[str, object]:
+        # We call the vehicle (udpout): its 1 Hz heartbeat starts at our first word, no wait for a beat.
         return dict(
-            connect=f"udpin:{LOOPBACK}:{port}", connect_timeout_s=0.5, ack_timeout_s=0.2, retries=2,
+            connect=f"udpout:{LOOPBACK}:{port}", connect_timeout_s=0.5, ack_timeout_s=0.2, retries=2,
             link_timeout_s=LINK_TIMEOUT_S, setpoint_rate_hz=self.rate_hz, takeoff_height_m=TAKEOFF_HEIGHT_M,
             takeoff_timeout_s=2.0, land_timeout_s=2.0, offboard_prime_s=1.1,
         )  # fmt: skip
@@ -204,7 +211,7 @@ class MavlinkHarness(Harness):
         self.fake.deny[mav.MAV_CMD_NAV_TAKEOFF] = mav.MAV_RESULT_DENIED
 
     def send_garbage(self) -> None:
-        good = mav.MAVLink_heartbeat_message(mav.MAV_TYPE_QUADROTOR, self.fake.autopilot.mav_autopilot, 0, 0, 3, 3)
+        good = mav.MAVLink_heartbeat_message(mav.MAV_TYPE_QUADROTOR, self.fake.mav_autopilot, 0, 0, 3, 3)
         with self.fake._lock:
             packet = bytearray(good.pack(self.fake._mav))
         bad_crc = bytes(packet[:-2]) + bytes([packet[-2] ^ 0xFF, packet[-1]])
@@ -226,6 +233,10 @@ class MavlinkHarness(Harness):
     def link_age_s(self) -> float:
         status = self.backend._link.status() if self.backend._link is not None else None
         return status.heartbeat_age_s if status is not None else float("inf")
+
+    def link_bound_s(self) -> float:
+        """Several missed heartbeats at the fake's measured rate, never under the floor."""
+        return self.backend.telemetry().extra["link_bound_s"]
 
 
 HARNESS_NAMES = ("tello", "px4", "ardupilot")
