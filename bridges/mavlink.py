@@ -302,8 +302,15 @@ class MavlinkBackend(BackendBase):
     def _command(self, name: str, command: int, params: tuple[float, ...], mark: int | None = None) -> None:
         """mark: the interrupt count the job began at (None: not cancellable, the connect's setup)."""
         link, _ = self._require_open()
-        interrupted = (lambda: False) if mark is None else (lambda: self._interrupts != mark)
-        link.command(name, command, params, self._config.ack_timeout_s, self._config.retries, interrupted)
+        if mark is None:
+            link.command(name, command, params, self._config.ack_timeout_s, self._config.retries)
+            return
+        try:
+            link.command(name, command, params, self._config.ack_timeout_s, self._config.retries,
+                         lambda: self._interrupts != mark)  # fmt: skip
+        except CommandInterrupted:
+            self._check_not_interrupted(name, mark)  # says by whom: emergency() or cancel()
+            raise
 
     def _prime_offboard(self, mark: int) -> None:
         """Zero setpoints stream for offboard_prime_s: PX4 engages OFFBOARD only after more than a

@@ -115,6 +115,7 @@ class MavlinkLink:
 
     def close(self) -> None:
         self._stop.set()
+        self.wake()  # a command still waiting for its ack (the emergency's, on its thread) ends now
         for thread in self._threads:
             thread.join(timeout=1.0)
         self._threads.clear()
@@ -268,6 +269,8 @@ class MavlinkLink:
                 while True:
                     if interrupted():
                         raise CommandInterrupted(f"{name}: cut short while waiting for its COMMAND_ACK")
+                    if self._stop.is_set():
+                        raise NotConnected(f"{name}: the link was closed while it waited for its COMMAND_ACK")
                     count, result = self._acks.get(command, (0, 0))
                     if count > seen:
                         seen = count
