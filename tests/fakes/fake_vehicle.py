@@ -338,13 +338,14 @@ class FakeVehicle(LoopbackEndpoint):
         if self.autopilot == PX4:
             amsl = msg.param7  # type: ignore[attr-defined]
             height = amsl - HOME_AMSL_M if math.isfinite(amsl) else self.px4_takeoff_alt_m
-            self.custom_mode = custom_mode_of(PX4, "AUTO_TAKEOFF")
         else:
             if not self._in("GUIDED"):
                 return mav.MAV_RESULT_FAILED  # ArduPilot takes off by command only in GUIDED
             height = msg.param7  # type: ignore[attr-defined]
         if not height > 0:
             return mav.MAV_RESULT_DENIED
+        if self.autopilot == PX4:
+            self.custom_mode = custom_mode_of(PX4, "AUTO_TAKEOFF")
         self.target_down_m = -height
         return mav.MAV_RESULT_ACCEPTED
 
