@@ -50,8 +50,11 @@ def hud_state(out: ControlOutput, telemetry: Telemetry, record: FrameRecord | No
         "t": now, "backend": backend, "mode": out.mode.value, "action": out.action.value,
         "reason": out.reason, "maneuver": out.maneuver,
         "sent": setpoint_json(out.setpoint), "requested": setpoint_json(out.requested),
-        # speed_scale: the Tello's "uncalibrated" / "calibrated <date>" (bridges/tello_udp.py).
-        "telemetry": {**telemetry_json(telemetry), "speed_scale": telemetry.extra.get("speed_scale")},
+        # speed_scale: the Tello's "uncalibrated" / "calibrated <date>" (bridges/tello_udp.py);
+        # failsafe: a MAVLink vehicle's own failsafe settings, with a line per unsafe one (bridges/mavlink.py).
+        "telemetry": {**telemetry_json(telemetry), "speed_scale": telemetry.extra.get("speed_scale"),
+                      "failsafe": telemetry.extra.get("failsafe"),
+                      "failsafe_warnings": telemetry.extra.get("failsafe_warnings", [])},
         "frame": frame, "last_gesture": last_gesture,
         "fps": round(fps, 1), "latency_ms": number(None if latency_ms is None else round(latency_ms, 1)),
         "warnings": warnings, "photo": photo, "fault": fault,

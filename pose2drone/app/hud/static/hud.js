@@ -163,6 +163,11 @@ function renderTelemetry(tm) {
   const t = tm || {};
   text("vehicle", t.speed_scale === "uncalibrated" ? `${t.vehicle} (speeds uncalibrated)` : t.vehicle);
   chip("link", t.link_alive ? "link ok" : "LINK LOST", t.link_alive ? "ok" : "bad");
+  // A MAVLink vehicle's own failsafe settings, read at connect; amber when one is unsafe.
+  const unsafe = t.failsafe_warnings || [];
+  chip("failsafe", t.failsafe ? `failsafe ${t.failsafe}` : "", unsafe.length ? "warn" : "");
+  $("failsafe").hidden = !t.failsafe;
+  $("failsafe").title = unsafe.length ? unsafe.join("\n") : "vehicle failsafe settings";
   chip("flight", t.in_air ? "in air" : t.armed ? "armed" : "on ground", t.in_air ? "warn" : "");
   const battery = t.battery_pct;
   $("battery").textContent = fmt(battery, 0, " %");
