@@ -3,12 +3,15 @@
 djitellopy (the most used Tello client) and TelloBackend must put byte-identical datagrams on the
 wire for the same commands and rc values. MAVSDK (native binding, v4 API) must discover the fake
 PX4 as an autopilot, and its offboard set_velocity_body must produce the same
-SET_POSITION_TARGET_LOCAL_NED (frame, type mask, velocities, yaw rate) as MavlinkBackend.
+SET_POSITION_TARGET_LOCAL_NED (frame, type mask, velocities, yaw rate) as MavlinkBackend. For
+ArduPilot, pymavlink encoding the message as ArduPilot's Guided-mode page describes it must give
+the very bytes our bridge sent.
 """
 
 from __future__ import annotations
 
 import itertools
+import math
 import socket
 import time
 import types
@@ -21,6 +24,7 @@ from fakes.fake_vehicle import FakeVehicle
 from fakes.harnesses import MavlinkHarness, TelloHarness
 from mavsdk import ComponentType, Configuration, Mavsdk
 from mavsdk.plugins.offboard import Offboard, VelocityBodyYawspeed
+from pymavlink.dialects.v20 import ardupilotmega as mav
 
 from bridges.mavlink_protocol import Autopilot
 from pose2drone.types import Setpoint
@@ -154,3 +158,35 @@ def test_mavsdk_discovers_the_fake_px4_and_sends_the_same_body_velocity_as_our_b
     assert is_autopilot
     for theirs, mine in zip(reference, ours, strict=True):
         assert {f: getattr(mine, f) for f in FIELDS} == {f: getattr(theirs, f) for f in FIELDS}
+
+
+# ArduPilot, "Copter Commands in Guided Mode" (ardupilot.org/dev/docs/copter-commands-in-guided-mode.html):
+# "Use Velocity: 0b110111000111", "Use Yaw Rate: 0b010111111111"; both at once clears bits 3-5 and 11.
+# Velocities relative to the heading: MAV_FRAME_BODY_OFFSET_NED, 9, one of the frames the page lists.
+ARDUPILOT_VELOCITY_YAW_RATE_MASK = 0b010111000111
+ARDUPILOT_BODY_FRAME = 9
+
+
+def ardupilot_bridge_setpoints() -> list[object]:
+    with MavlinkHarness(Autopilot.ARDUPILOT) as rig:
+        rig.backend.connect()
+        rig.backend.takeoff()
+        found = []
+        for forward, right, down, yaw_dps in VELOCITY_CASES:
+            t0 = time.monotonic()
+            rig.backend.send(Setpoint(forward=forward, right=right, up=-down, yaw_rate_dps=yaw_dps))
+            found.append(settled_setpoint(rig.fake, t0, forward, right, down))
+        return found
+
+
+def test_our_ardupilot_setpoint_is_byte_for_byte_what_its_docs_describe() -> None:
+    """pymavlink encodes SET_POSITION_TARGET_LOCAL_NED with the docs' frame and type mask, from
+    our system and component, at the time stamp and sequence number ours carried."""
+    for (forward, right, down, yaw_dps), ours in zip(VELOCITY_CASES, ardupilot_bridge_setpoints(), strict=True):
+        encoder = mav.MAVLink(None, srcSystem=245, srcComponent=191)
+        encoder.seq = ours.get_seq()  # type: ignore[attr-defined]
+        reference = mav.MAVLink_set_position_target_local_ned_message(
+            ours.time_boot_ms, 1, 1, ARDUPILOT_BODY_FRAME, ARDUPILOT_VELOCITY_YAW_RATE_MASK,  # type: ignore[attr-defined]
+            0, 0, 0, forward, right, down, 0, 0, 0, 0, math.radians(yaw_dps),
+        )  # fmt: skip
+        assert bytes(reference.pack(encoder)) == bytes(ours.get_msgbuf())  # type: ignore[attr-defined]
