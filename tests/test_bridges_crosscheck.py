@@ -134,8 +134,8 @@ def mavsdk_setpoints(fake: FakeVehicle, port: int) -> tuple[bool, list[object]]:
                 handle.destroy()
 
 
-def bridge_setpoints() -> list[object]:
-    with MavlinkHarness(Autopilot.PX4) as rig:
+def bridge_setpoints(autopilot: Autopilot = Autopilot.PX4) -> list[object]:
+    with MavlinkHarness(autopilot) as rig:
         rig.backend.connect()
         rig.backend.takeoff()
         found = []
@@ -167,22 +167,10 @@ ARDUPILOT_VELOCITY_YAW_RATE_MASK = 0b010111000111
 ARDUPILOT_BODY_FRAME = 9
 
 
-def ardupilot_bridge_setpoints() -> list[object]:
-    with MavlinkHarness(Autopilot.ARDUPILOT) as rig:
-        rig.backend.connect()
-        rig.backend.takeoff()
-        found = []
-        for forward, right, down, yaw_dps in VELOCITY_CASES:
-            t0 = time.monotonic()
-            rig.backend.send(Setpoint(forward=forward, right=right, up=-down, yaw_rate_dps=yaw_dps))
-            found.append(settled_setpoint(rig.fake, t0, forward, right, down))
-        return found
-
-
 def test_our_ardupilot_setpoint_is_byte_for_byte_what_its_docs_describe() -> None:
     """pymavlink encodes SET_POSITION_TARGET_LOCAL_NED with the docs' frame and type mask, from
     our system and component, at the time stamp and sequence number ours carried."""
-    for (forward, right, down, yaw_dps), ours in zip(VELOCITY_CASES, ardupilot_bridge_setpoints(), strict=True):
+    for (forward, right, down, yaw_dps), ours in zip(VELOCITY_CASES, bridge_setpoints(Autopilot.ARDUPILOT), strict=True):
         encoder = mav.MAVLink(None, srcSystem=245, srcComponent=191)
         encoder.seq = ours.get_seq()  # type: ignore[attr-defined]
         reference = mav.MAVLink_set_position_target_local_ned_message(

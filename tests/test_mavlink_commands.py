@@ -4,9 +4,10 @@ control. On the bridge's clock, frozen where a deadline is the point, so no wall
 
 from __future__ import annotations
 
+import contextlib
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 
 import pytest
 from fakes.clock import SteerableClock
@@ -54,6 +55,17 @@ def is_force_disarm(msg: object) -> bool:
     return (msg.command, msg.param1, msg.param2) == (mav.MAV_CMD_COMPONENT_ARM_DISARM, 0, FORCE_MAGIC)  # type: ignore[attr-defined]
 
 
+@contextlib.contextmanager
+def arm_held(autopilot: Autopilot, knob: str) -> Iterator[tuple[MavlinkHarness, SteerableClock]]:
+    """Connected to a fake that holds every arm request by `knob`, its `unanswered` (never acked)
+    or `in_progress` (MAV_RESULT_IN_PROGRESS forever) set; the bridge's clock still running."""
+    clock = SteerableClock()
+    with MavlinkHarness(autopilot, clock=clock) as rig:
+        getattr(rig.fake, knob).add(mav.MAV_CMD_COMPONENT_ARM_DISARM)
+        rig.backend.connect()
+        yield rig, clock
+
+
 def got(rig: MavlinkHarness, command: int) -> Callable[[], bool]:
     return lambda: any(m.command == command for m in commands(rig))  # type: ignore[attr-defined]
 
@@ -75,9 +87,7 @@ def test_a_takeoff_asked_after_the_emergency_sends_nothing_and_nothing_flies(aut
 @AUTOPILOTS
 def test_a_takeoff_asked_before_the_emergency_sends_nothing_after_it(autopilot: Autopilot) -> None:
     """The takeoff waits for an arm ack that never comes; its retries would follow the emergency."""
-    with MavlinkHarness(autopilot) as rig:
-        rig.fake.unanswered.add(mav.MAV_CMD_COMPONENT_ARM_DISARM)
-        rig.backend.connect()
+    with arm_held(autopilot, "unanswered") as (rig, _):
         takeoff = Call(rig.backend.takeoff)
         assert rig.wait_for(got(rig, mav.MAV_CMD_COMPONENT_ARM_DISARM), HANG_GUARD_S)
         rig.backend.emergency()
@@ -93,10 +103,7 @@ def test_a_takeoff_asked_before_the_emergency_sends_nothing_after_it(autopilot: 
 
 @AUTOPILOTS
 def test_in_progress_forever_fails_the_command_at_its_overall_deadline(autopilot: Autopilot) -> None:
-    clock = SteerableClock()
-    with MavlinkHarness(autopilot, clock=clock) as rig:
-        rig.fake.in_progress.add(mav.MAV_CMD_COMPONENT_ARM_DISARM)
-        rig.backend.connect()
+    with arm_held(autopilot, "in_progress") as (rig, clock):
         overall_s = (1 + rig.config.retries) * rig.config.ack_timeout_s
         t0 = clock.freeze()
         takeoff = Call(rig.backend.takeoff)
@@ -135,10 +142,7 @@ def test_emergency_returns_at_once_against_a_vehicle_that_answers_in_progress_fo
 
 @AUTOPILOTS
 def test_cancel_abandons_the_command_sends_nothing_and_a_land_goes_out_at_once(autopilot: Autopilot) -> None:
-    clock = SteerableClock()
-    with MavlinkHarness(autopilot, clock=clock) as rig:
-        rig.fake.unanswered.add(mav.MAV_CMD_COMPONENT_ARM_DISARM)
-        rig.backend.connect()
+    with arm_held(autopilot, "unanswered") as (rig, clock):
         clock.freeze()  # the arm's deadline never comes: only cancel() can end the wait
         takeoff = Call(rig.backend.takeoff)
         assert rig.wait_for(got(rig, mav.MAV_CMD_COMPONENT_ARM_DISARM), HANG_GUARD_S)
