@@ -91,8 +91,9 @@ class MavlinkBackend(BackendBase):
         with self._lock:
             if self._link is not None:
                 return
+            generic_as = None if self._config.autopilot == "auto" else Autopilot(self._config.autopilot)
             link = MavlinkLink(self._config.connect, self._config.source_system, self._config.source_component,
-                               self._config.baud, self._clock)  # fmt: skip
+                               self._config.baud, self._clock, generic_as)  # fmt: skip
             link.start(self._config.heartbeat_hz)
             try:
                 autopilot = link.wait_vehicle(self._config.connect_timeout_s)

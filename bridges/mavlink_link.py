@@ -7,7 +7,8 @@ controller. The vehicle is the first component whose HEARTBEAT names PX4 or Ardu
 GCS or companion); messages from any other system or component, bad CRCs and unknown ids are
 counted and dropped, so a second ground station beside us (QGroundControl, system 255, through
 mavlink-router) disturbs nothing: its heartbeats, its acks and the vehicle's answers to it are not
-ours. Acks are matched by command id, so two callers must not wait on the same command at once
+ours. A heartbeat naming MAV_AUTOPILOT_GENERIC is a vehicle only when the configuration says
+whose modes it speaks (`generic_as`). Acks are matched by command id, so two callers must not wait on the same command at once
 (the backend's steps never do; emergency's force-disarm may overtake an arm).
 Every exchange has one overall deadline, (1 + retries) ack timeouts: MAV_RESULT_IN_PROGRESS stops
 the resending (the vehicle has it) and extends nothing past it. Once `latch()` is called (the
@@ -70,9 +71,12 @@ def link_bound_s(status: VehicleStatus, floor_s: float, missed_heartbeats: int) 
 class MavlinkLink:
     def __init__(
         self, url: str, source_system: int, source_component: int, baud: int = 57600,
-        clock: Callable[[], float] = time.monotonic,
+        clock: Callable[[], float] = time.monotonic, generic_as: Autopilot | None = None,
     ) -> None:  # fmt: skip
+        """generic_as: take a heartbeat naming MAV_AUTOPILOT_GENERIC for this autopilot's (None: no vehicle)."""
         self._clock = clock
+        self._generic_as = generic_as
+        self._generic_heard = False  # a MAV_AUTOPILOT_GENERIC heartbeat came (for the connect's error)
         try:
             conn = mavutil.mavlink_connection(
                 url, baud=baud, source_system=source_system, source_component=source_component
@@ -130,7 +134,9 @@ class MavlinkLink:
             while self._autopilot is None:
                 remaining = deadline - self._clock()
                 if remaining <= 0:
-                    raise ConnectFailed(f"no PX4 or ArduPilot heartbeat on {self._url} within {timeout_s} s")
+                    hint = ("; a MAV_AUTOPILOT_GENERIC one came: set [mavlink] autopilot to the modes it speaks, "
+                            '"px4" or "ardupilot"') if self._generic_heard and self._generic_as is None else ""
+                    raise ConnectFailed(f"no PX4 or ArduPilot heartbeat on {self._url} within {timeout_s} s{hint}")
                 self._changed.wait(remaining)
             return self._autopilot
 
@@ -175,6 +181,8 @@ class MavlinkLink:
         with self._changed:
             if self._vehicle is None and kind == "HEARTBEAT":
                 autopilot = Autopilot.from_heartbeat(msg.autopilot)
+                if msg.autopilot == mav.MAV_AUTOPILOT_GENERIC:
+                    autopilot, self._generic_heard = self._generic_as, True
                 if autopilot is not None and msg.type not in (mav.MAV_TYPE_GCS, mav.MAV_TYPE_ONBOARD_CONTROLLER):
                     self._vehicle, self._autopilot = source, autopilot
             foreign = source != self._vehicle  # other systems, and the vehicle's camera, gimbal, ...

@@ -210,6 +210,10 @@ class MavlinkConfig(Section):
     source_system: int = setting(245, between(1, 255))
     source_component: int = setting(191, between(0, 255))
     heartbeat_hz: float = setting(1.0, POSITIVE)
+    # Whose mode numbers the vehicle speaks. "auto": its heartbeat says (PX4 or ArduPilot); "px4" /
+    # "ardupilot" also fly a vehicle whose heartbeat names MAV_AUTOPILOT_GENERIC, as MAVSDK's
+    # server plugins (which speak PX4's modes) and some simulators do.
+    autopilot: str = setting("auto", one_of("auto", "px4", "ardupilot"))
     setpoint_rate_hz: float = setting(20.0, POSITIVE)
     # The link counts as lost once link_missed_heartbeats heartbeats in a row are missing at the
     # vehicle's own measured rate (plus half a period for jitter), and never sooner than
