@@ -8,8 +8,9 @@ GCS or companion); messages from any other system or component, bad CRCs and unk
 counted and dropped, so a second ground station beside us (QGroundControl, system 255, through
 mavlink-router) disturbs nothing: its heartbeats, its acks and the vehicle's answers to it are not
 ours. A heartbeat naming MAV_AUTOPILOT_GENERIC is a vehicle only when the configuration says
-whose modes it speaks (`generic_as`). Acks are matched by command id, so two callers must not wait on the same command at once
-(the backend's steps never do; emergency's force-disarm may overtake an arm).
+whose modes it speaks (`generic_as`). Acks are matched by command id, so two callers must not
+wait on the same command at once (the backend's steps never do; emergency's force-disarm may
+overtake an arm).
 Every exchange has one overall deadline, (1 + retries) ack timeouts: MAV_RESULT_IN_PROGRESS stops
 the resending (the vehicle has it) and extends nothing past it. Once `latch()` is called (the
 emergency), no command leaves but the force-disarm, checked as each one is written.

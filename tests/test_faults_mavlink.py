@@ -14,6 +14,7 @@ from fakes.fake_vehicle import custom_mode_of
 from fakes.harnesses import MavlinkHarness
 from fault_support import SCHEDULING_SLACK_S, Injection, ScriptedCamera, ScriptedPerson, fault_config, fly, moving_for
 from pose2drone.app.log_reader import read_log
+from pose2drone.config import MavlinkConfig
 
 CONFIG = fault_config()
 # The harness's 0.3 s suits the bridge tests; a whole app on a loaded machine needs the slack of
@@ -22,9 +23,10 @@ LINK_TIMEOUT_S = 1.0
 # How long a stop waits for a lost link before leaving the vehicle to its own failsafe, as
 # docs/safety.md states it (the test's own figure: it must not follow the code's constant).
 LINK_WAIT_S = 5.0
-# The fake's heartbeat period for the faults that silence it: at 10 Hz the measured rate puts the
-# link bound at its floor, LINK_TIMEOUT_S, so a silence is judged in 1 s of real time; the rule at
-# the real 1 Hz (3.5 s) is pinned on a stepped clock in test_mavlink_link_loss.py.
+# docs/safety.md, "MAVLink link loss": at 1 Hz the link is lost 3.5 s after the last heartbeat.
+LOST_AT_1_HZ_S = 3.5
+# The fake's heartbeat period for a reboot: at 10 Hz the measured rate puts the link bound at its
+# floor, LINK_TIMEOUT_S, so the silence before it is judged in 1 s of real time.
 HEARTBEAT_S = 0.1
 # PX4's and ArduPilot's own rate, for the pilot taking over: the switch shows in the next one.
 REAL_HEARTBEAT_S = 1.0
@@ -65,28 +67,38 @@ def fault_texts(result) -> list[str]:
     return [e["text"] for e in read_log(result.log_path).events if e["kind"] == "fault"]
 
 
-def test_a_silent_vehicle_gets_zero_setpoints_and_the_app_stops_non_zero(tmp_path, record_property):
-    with MavlinkHarness(Autopilot.PX4, heartbeat_hz=1 / HEARTBEAT_S, link_timeout_s=LINK_TIMEOUT_S) as harness:
+@pytest.mark.parametrize("autopilot", AUTOPILOTS, ids=lambda a: a.value)
+def test_a_silent_vehicle_is_lost_at_the_documented_bound_then_held_and_left_to_its_failsafe(
+        tmp_path, autopilot, record_property):  # fmt: skip
+    # The real 1 Hz heartbeat and the shipped link settings: docs/safety.md's 3.5 s bound.
+    defaults = MavlinkConfig()
+    with MavlinkHarness(autopilot, link_timeout_s=defaults.link_timeout_s,
+                        link_missed_heartbeats=defaults.link_missed_heartbeats) as harness:  # fmt: skip
         spy = SpyBackend(harness.backend)
         silence = Injection(under_control(harness, spy), lambda: setattr(harness.fake, "silent", True))
         result = follow(harness, spy, tmp_path, (silence,))
 
         assert silence.t is not None
+        last_beat = harness.fake.heartbeats_sent[-1]
+        assert last_beat <= silence.t
         assert result.code == 1 and "was lost" in result.reason
-        wire = setpoints_after(harness, silence.t)
-        last_motion = max((t for t, m in wire if not is_zero(m)), default=silence.t)
-        to_zero = last_motion - silence.t
-        record_property("time_to_safe_s", round(to_zero, 3))
-        assert to_zero <= LINK_TIMEOUT_S + HEARTBEAT_S + SCHEDULING_SLACK_S
-        assert wire and is_zero(wire[-1][1])
         holds = spy.named("hold")
-        assert holds and holds[0][0] - silence.t <= LINK_TIMEOUT_S + HEARTBEAT_S + SCHEDULING_SLACK_S
-        # The link never came back: no land into the void; the app exits and PX4's failsafe has it.
-        assert not spy.named("land")
+        assert holds
+        lost_after = holds[0][0] - last_beat
+        record_property("time_to_safe_s", round(lost_after, 3))
+        # Not one missed beat sooner (a bridge that stamps arrivals cannot see it lost before) and
+        # within one control tick (+ slack) after.
+        assert LOST_AT_1_HZ_S <= lost_after <= LOST_AT_1_HZ_S + 1 / CONFIG.app.control_hz + SCHEDULING_SLACK_S
+        wire = setpoints_after(harness, last_beat)
+        last_motion = max((t for t, m in wire if not is_zero(m)), default=last_beat)
+        assert last_motion - last_beat <= LOST_AT_1_HZ_S + STREAM_S + SCHEDULING_SLACK_S
+        assert wire and is_zero(wire[-1][1])
+        # The link never came back: no land into the void; the app exits and the vehicle's failsafe has it.
+        assert not spy.named("land") and commands_after(harness, silence.t) == []
         assert any("left to the vehicle's own failsafe" in text for text in fault_texts(result))
         to_exit = spy.named("close")[0][0] - holds[0][0]
         assert to_exit == pytest.approx(CONFIG.app.fault_hold_s + LINK_WAIT_S, abs=2 * SCHEDULING_SLACK_S)
-        record_property("time_to_exit_s", round(spy.named("close")[0][0] - silence.t, 3))
+        record_property("time_to_exit_s", round(spy.named("close")[0][0] - last_beat, 3))
 
 
 def reboot(harness: MavlinkHarness, autopilot: Autopilot, silent_s: float) -> None:

@@ -33,7 +33,7 @@ Knobs: `deny` (command id -> MAV_RESULT), `deny_modes`, `unanswered` (command id
 acked), `ignore_first` (command id -> how many tries to leave unanswered), `ack_as` (command id
 -> the command id its ack wrongly names), `in_progress` (command ids answered
 MAV_RESULT_IN_PROGRESS at every try, never finished), `params`, `silent` (sends nothing).
-Everything received is recorded for the tests.
+Everything received is recorded for the tests, and when each heartbeat went out (`heartbeats_sent`).
 """
 
 from __future__ import annotations
@@ -162,6 +162,7 @@ class FakeVehicle(LoopbackEndpoint):
         self.velocity_ned = (0.0, 0.0, 0.0, 0.0)  # north, east, down m/s, yaw rate rad/s
         self.last_setpoint_t = -math.inf
         self.received: list[Received] = []
+        self.heartbeats_sent: list[float] = []  # when each HEARTBEAT went out (time.monotonic)
         self.ignored_setpoints = 0
         self._peers = list(peers or [])
         self._lock = threading.Lock()
@@ -249,13 +250,17 @@ class FakeVehicle(LoopbackEndpoint):
                         outgoing.extend(self._handle(msg, now))
                 self._integrate(now, now - last)
                 last = now
-                if now >= next_heartbeat:
+                beat = now >= next_heartbeat
+                if beat:
                     next_heartbeat = now + self._heartbeat_period_s
                     outgoing.append(self._heartbeat())
                 if now >= next_telemetry:
                     next_telemetry = now + self._telemetry_period_s
                     outgoing.extend(self._telemetry(now))
-                packed = [] if self.silent else [m.pack(self._mav) for m in outgoing]  # type: ignore[attr-defined]
+                silent = self.silent  # read once: what is sent and what is recorded agree
+                packed = [] if silent else [m.pack(self._mav) for m in outgoing]  # type: ignore[attr-defined]
+                if beat and not silent:
+                    self.heartbeats_sent.append(now)
             for data_out in packed:
                 for peer in self._targets():
                     self._sock.sendto(data_out, peer)
