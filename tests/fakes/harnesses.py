@@ -18,12 +18,12 @@ from pymavlink.dialects.v20 import ardupilotmega as mav
 
 from bridges.base import BackendBase
 from bridges.mavlink import MavlinkBackend
-from bridges.mavlink_protocol import FORCE_DISARM, Autopilot
+from bridges.mavlink_protocol import Autopilot
 from bridges.tello_protocol import RC_LIMIT, FullScale
 from bridges.tello_udp import TelloBackend
 from fakes.fake_tello import FakeTello
 from fakes.loopback import LOOPBACK, free_udp_port
-from fakes.fake_vehicle import FakeVehicle
+from fakes.fake_vehicle import FORCE_MAGIC, FakeVehicle
 from pose2drone.config import MavlinkConfig, TelloConfig
 from pose2drone.types import Setpoint
 
@@ -224,7 +224,7 @@ class MavlinkHarness(Harness):
         return [
             r.t for r in self.fake.messages("COMMAND_LONG")
             if r.msg.command == mav.MAV_CMD_COMPONENT_ARM_DISARM and r.msg.param1 == 0  # type: ignore[attr-defined]
-            and r.msg.param2 == FORCE_DISARM  # type: ignore[attr-defined]
+            and r.msg.param2 == FORCE_MAGIC  # type: ignore[attr-defined]  (common.xml's value, not the bridge's)
         ]  # fmt: skip
 
     def motors_on(self) -> bool:
