@@ -34,6 +34,7 @@ from mavsdk.plugins.telemetry_server import (
 
 from bridges.base import ConnectFailed
 from bridges.mavlink import MavlinkBackend
+from bridges.mavlink_protocol import Autopilot
 from pose2drone.config import MavlinkConfig
 
 PARAMS = {"COM_OF_LOSS_T": 1.5, "COM_OBL_RC_ACT": 4, "COM_RC_IN_MODE": 3}
@@ -139,6 +140,15 @@ def test_as_is_the_bridge_refuses_it_saying_what_to_set(vehicle_port) -> None:  
     _, port = vehicle_port
     with pytest.raises(ConnectFailed, match='MAV_AUTOPILOT_GENERIC one came: set \\[mavlink\\] autopilot'):
         MavlinkBackend(config(port, "auto")).connect()
+
+
+def test_the_key_names_whose_modes_and_parameters_it_speaks(vehicle_port) -> None:  # type: ignore[no-untyped-def]
+    _, port = vehicle_port
+    with MavlinkBackend(config(port, "ardupilot")) as backend:
+        assert backend.autopilot is Autopilot.ARDUPILOT
+        # It holds PX4's parameters only: ArduPilot's are asked for, unanswered, and said so.
+        assert set(backend.failsafe.values) == {"GUID_TIMEOUT", "FS_GCS_ENABLE"}
+        assert all("unknown" in text for text in backend.failsafe.warnings) and len(backend.failsafe.warnings) == 2
 
 
 def test_the_bridge_flies_it_connect_params_takeoff_land_and_emergency(vehicle_port) -> None:  # type: ignore[no-untyped-def]
