@@ -187,6 +187,8 @@ def test_emergency_is_a_forced_disarm_even_in_flight() -> None:
         rig.backend.connect()
         rig.backend.takeoff()
         rig.backend.emergency()
+        # Written when emergency() returns, not yet read by the fake: wait for it there (a hang guard).
+        assert rig.wait_for(lambda: rig.emergency_times(), 10.0)
         disarms = [r.msg for r in rig.fake.messages("COMMAND_LONG") if r.msg.command == mav.MAV_CMD_COMPONENT_ARM_DISARM]
         assert (disarms[-1].param1, disarms[-1].param2) == (0.0, 21196.0)
         assert rig.wait_for(lambda: not rig.fake.armed)  # emergency() does not wait for the ack
@@ -219,7 +221,8 @@ def test_emergency_during_takeoff_cuts_it_short_and_nothing_streams_after() -> N
 def test_our_heartbeat_announces_an_onboard_controller() -> None:
     with MavlinkHarness(Autopilot.PX4, heartbeat_hz=10.0) as rig:
         rig.backend.connect()
-        assert rig.wait_for(lambda: len(rig.fake.messages("HEARTBEAT")) >= 3)
+        # Ours go at [mavlink] heartbeat_hz (1 Hz): three take two seconds; 10 s is a hang guard.
+        assert rig.wait_for(lambda: len(rig.fake.messages("HEARTBEAT")) >= 3, 10.0)
         beats = [r.msg for r in rig.fake.messages("HEARTBEAT")]
         assert {(b.type, b.autopilot) for b in beats} == {(mav.MAV_TYPE_ONBOARD_CONTROLLER, mav.MAV_AUTOPILOT_INVALID)}
         assert {b.get_srcComponent() for b in beats} == {mav.MAV_COMP_ID_ONBOARD_COMPUTER}
