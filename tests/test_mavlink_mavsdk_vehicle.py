@@ -7,7 +7,10 @@ PARAM_REQUEST_READ as PX4 does (integers bytewise); telemetry_server sends what 
 Its HEARTBEAT names MAV_AUTOPILOT_GENERIC (0), not PX4 (12): with `autopilot = "auto"` the
 bridge refuses it at connect, with one line saying what to set; with `autopilot = "px4"` it flies
 it. The plugins keep no physics, so the test is the airframe: it climbs when the takeoff is
-accepted, descends in LAND, and reports position and landed state through telemetry_server.
+accepted, descends in LAND, disarms on the ground (set_armed_state, as PX4 does), and reports
+position and landed state through telemetry_server. MAVSDK calls the arm_disarm subscriber for
+its own set_armed_state(False) too, with force set, so the emergency is judged by the disarms
+that come after it.
 """
 
 from __future__ import annotations
