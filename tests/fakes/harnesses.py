@@ -18,12 +18,12 @@ from pymavlink.dialects.v20 import ardupilotmega as mav
 
 from bridges.base import BackendBase
 from bridges.mavlink import MavlinkBackend
-from bridges.mavlink_protocol import FORCE_DISARM, Autopilot
+from bridges.mavlink_protocol import Autopilot
 from bridges.tello_protocol import RC_LIMIT, FullScale
 from bridges.tello_udp import TelloBackend
 from fakes.fake_tello import FakeTello
 from fakes.loopback import LOOPBACK, free_udp_port
-from fakes.fake_vehicle import FakeVehicle
+from fakes.fake_vehicle import FORCE_MAGIC, FakeVehicle
 from pose2drone.config import MavlinkConfig, TelloConfig
 from pose2drone.types import Setpoint
 
@@ -77,6 +77,10 @@ class Harness(abc.ABC):
     @abc.abstractmethod
     def link_age_s(self) -> float:
         """On the bridge's clock, how long ago it last heard the vehicle (state / heartbeat)."""
+
+    @abc.abstractmethod
+    def link_bound_s(self) -> float:
+        """How old link_age_s may grow before the bridge reports the link lost."""
 
     def wait_for(self, predicate, timeout_s: float = 2.0) -> bool:  # type: ignore[no-untyped-def]
         deadline = time.monotonic() + timeout_s
@@ -157,24 +161,27 @@ class TelloHarness(Harness):
         with self.backend._changed:
             return self.backend._clock() - self.backend._state_t
 
+    def link_bound_s(self) -> float:
+        return self.config.link_timeout_s
+
 
 class MavlinkHarness(Harness):
     rate_hz = 20.0
     resolution = Setpoint(1e-6, 1e-6, 1e-6, 1e-4)
 
-    def __init__(self, autopilot: Autopilot, clock=time.monotonic, **config: object) -> None:  # type: ignore[no-untyped-def]
-        """clock: the bridge's."""
+    def __init__(self, autopilot: Autopilot, clock=time.monotonic, heartbeat_hz: float = 1.0,  # type: ignore[no-untyped-def]
+                 **config: object) -> None:  # fmt: skip
+        """clock: the bridge's; heartbeat_hz: the fake's (PX4's and ArduPilot's real 1 Hz unless a test
+        needs a faster one)."""
         self.name = self.vehicle = autopilot.value
-        self.fake = FakeVehicle(autopilot)
-        # Chosen once the fake holds its own port: a port probed before could be handed to the fake.
-        port = free_udp_port()
-        self.fake.add_peer((LOOPBACK, port))
-        self.config = MavlinkConfig(**{**self.test_config(port), **config})  # type: ignore[arg-type]
+        self.fake = FakeVehicle(autopilot.value, heartbeat_hz=heartbeat_hz)
+        self.config = MavlinkConfig(**{**self.test_config(self.fake.port), **config})  # type: ignore[arg-type]
         self.backend = MavlinkBackend(self.config, clock=clock)
 
     def test_config(self, port: int) -> dict[str, object]:
+        # We call the vehicle (udpout): its 1 Hz heartbeat starts at our first word, no wait for a beat.
         return dict(
-            connect=f"udpin:{LOOPBACK}:{port}", connect_timeout_s=0.5, ack_timeout_s=0.2, retries=2,
+            connect=f"udpout:{LOOPBACK}:{port}", connect_timeout_s=0.5, ack_timeout_s=0.2, retries=2,
             link_timeout_s=LINK_TIMEOUT_S, setpoint_rate_hz=self.rate_hz, takeoff_height_m=TAKEOFF_HEIGHT_M,
             takeoff_timeout_s=2.0, land_timeout_s=2.0, offboard_prime_s=1.1,
         )  # fmt: skip
@@ -204,7 +211,7 @@ class MavlinkHarness(Harness):
         self.fake.deny[mav.MAV_CMD_NAV_TAKEOFF] = mav.MAV_RESULT_DENIED
 
     def send_garbage(self) -> None:
-        good = mav.MAVLink_heartbeat_message(mav.MAV_TYPE_QUADROTOR, self.fake.autopilot.mav_autopilot, 0, 0, 3, 3)
+        good = mav.MAVLink_heartbeat_message(mav.MAV_TYPE_QUADROTOR, self.fake.mav_autopilot, 0, 0, 3, 3)
         with self.fake._lock:
             packet = bytearray(good.pack(self.fake._mav))
         bad_crc = bytes(packet[:-2]) + bytes([packet[-2] ^ 0xFF, packet[-1]])
@@ -217,7 +224,7 @@ class MavlinkHarness(Harness):
         return [
             r.t for r in self.fake.messages("COMMAND_LONG")
             if r.msg.command == mav.MAV_CMD_COMPONENT_ARM_DISARM and r.msg.param1 == 0  # type: ignore[attr-defined]
-            and r.msg.param2 == FORCE_DISARM  # type: ignore[attr-defined]
+            and r.msg.param2 == FORCE_MAGIC  # type: ignore[attr-defined]  (common.xml's value, not the bridge's)
         ]  # fmt: skip
 
     def motors_on(self) -> bool:
@@ -226,6 +233,10 @@ class MavlinkHarness(Harness):
     def link_age_s(self) -> float:
         status = self.backend._link.status() if self.backend._link is not None else None
         return status.heartbeat_age_s if status is not None else float("inf")
+
+    def link_bound_s(self) -> float:
+        """Several missed heartbeats at the fake's measured rate, never under the floor."""
+        return self.backend.telemetry().extra["link_bound_s"]
 
 
 HARNESS_NAMES = ("tello", "px4", "ardupilot")
