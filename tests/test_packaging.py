@@ -26,3 +26,11 @@ def test_git_ignores_the_flights_and_the_demo_output():
     paths = ["flights/2026-01-01_12-00-00/flight.mcap", "out/demo/report.md"]
     result = subprocess.run(["git", "check-ignore", "--no-index", *paths], cwd=ROOT, capture_output=True, text=True)
     assert result.stdout.split() == paths
+
+
+def test_plain_demo_writes_where_the_readme_says():
+    from pose2drone.cli import build_parser
+
+    args = build_parser(["demo"]).parse_args(["demo"])
+    assert Path(args.out) == Path("out/demo")
+    assert "`out/demo`" in (ROOT / "README.md").read_text(encoding="utf-8")
