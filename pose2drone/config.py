@@ -584,8 +584,15 @@ class AppConfig(Section):
     takeoff_wait_s: float = setting(10.0, POSITIVE)
     # The flight log is flushed to disk at least this often: a crash loses at most this much (0: every write).
     log_flush_s: float = setting(0.5, NOT_NEGATIVE)
-    # The camera in the log as JPEG (foxglove.CompressedImage): every Nth perceived frame (0: none), at this quality.
+    # The camera in the log: every Nth perceived frame (0: none), as H.264 on /camera/video
+    # (foxglove.CompressedVideo; the Tello's own stream as received, every frame) or as JPEG on
+    # /camera/image (foxglove.CompressedImage, at log_image_quality: about 6 times the size).
     log_image_every: int = setting(1, NOT_NEGATIVE)
+    log_video: str = setting("h264", one_of("h264", "jpeg"))
+    log_video_profile: str = setting("baseline", one_of("baseline", "main"))
+    # A reader seeks to a keyframe: the first frame this long after the last is one (so at
+    # perception's rate, 2 FPS or more, they are at most 2 s apart).
+    log_keyframe_s: float = setting(1.5, POSITIVE)
     log_image_quality: int = setting(75, between(1, 100))
     # `fly --foxglove`: the Foxglove WebSocket server's address (loopback unless --foxglove-host says otherwise).
     foxglove_host: str = "127.0.0.1"

@@ -1,6 +1,7 @@
 """The flight log as Foxglove sees it: a flight of the simulator on the shared photos, read back
-with the `mcap` reader and decoded with the schemas the file carries; the same channels live
-over the SDK's WebSocket server (`fly --foxglove`); and logs from before Foxglove's schemas."""
+with the `mcap` reader and decoded with the schemas the file carries (the camera as H.264 that
+PyAV decodes, wall-clock log times, the file's metadata); the same channels live over the SDK's
+WebSocket server (`fly --foxglove`); and logs from before Foxglove's schemas and wall-clock times."""
 
 from __future__ import annotations
 
@@ -8,10 +9,12 @@ import json
 import math
 import signal
 import subprocess
+import time
+from dataclasses import dataclass
+from datetime import datetime
 from pathlib import Path
 
-import cv2
-import numpy as np
+import av
 import pytest
 from mcap.reader import make_reader
 from mcap.writer import Writer
@@ -23,13 +26,14 @@ from pose2drone.flightlog.reader import open_log, read_log
 from pose2drone.flightlog.replay import replay
 from pose2drone.flightlog.summary import summarize
 from pose2drone.flightlog.protobuf_messages import decoder
+from pose2drone.flightlog.wall_clock import WallAnchor
 from pose2drone.config import Config, config_as_dict, load_config
 from pose2drone.control.modes import Mode
 from pose2drone.sim.wall_clock import WallClockSim
 
 ROOT = Path(__file__).resolve().parents[1]
 CLI = ROOT / ".venv" / "bin" / "pose2drone"
-FOXGLOVE_SCHEMAS = {"/camera/image": "foxglove.CompressedImage", "/camera/annotations": "foxglove.ImageAnnotations",
+FOXGLOVE_SCHEMAS = {"/camera/video": "foxglove.CompressedVideo", "/camera/annotations": "foxglove.ImageAnnotations",
                     "/log": "foxglove.Log", "/tf": "foxglove.FrameTransform", "/scene": "foxglove.SceneUpdate"}
 
 
@@ -41,16 +45,31 @@ def sim_flight(out: Path, photos: Path, **options) -> Flight:
     return Flight(config, FlightOptions(**(settings | options)), backend=sim, poses=lambda: (sim.pose(), None))
 
 
+@dataclass(frozen=True)
+class Flown:
+    path: Path
+    wall_before_ns: int  # the wall clock just before the flight and just after it
+    wall_after_ns: int
+    anchor_after: WallAnchor  # both clocks read again after it, independently of the log's anchor
+
+
 @pytest.fixture(scope="module")
-def flown(tmp_path_factory) -> Path:
+def flown_at(tmp_path_factory) -> Flown:
     """A short flight on six photos (each shown three frames), nobody registered: the largest person is the user."""
     tmp = tmp_path_factory.mktemp("foxglove")
     with pytest.MonkeyPatch.context() as patch:
         patch.setenv("POSE2DRONE_USERS", str(tmp / "users.json"))
         photos = photo_folder(tmp / "photos", "follow", "video")
+        before = time.time_ns()
         result = sim_flight(tmp / "flight", photos).run()
+        after = time.time_ns()
     assert result.code == 0, result.reason
-    return result.log_path
+    return Flown(result.log_path, before, after, WallAnchor.now())
+
+
+@pytest.fixture(scope="module")
+def flown(flown_at: Flown) -> Path:
+    return flown_at.path
 
 
 def _messages(path: Path) -> dict[str, list[tuple[int, object]]]:
@@ -80,21 +99,14 @@ def test_the_log_holds_the_camera_its_annotations_and_the_flight_under_foxglove_
     messages = _messages(flown)
     frames = [record for _, record in messages["/frame"]]
     assert len(frames) >= 15
-    # The perceived frames' images (one may be left out on a loaded machine, and says so), JPEGs of
-    # the camera's size at the frames' own times.
-    images = messages["/camera/image"]
-    dropped = sum(line.file.count("images_dropped") for _, line in messages["/log"])
-    assert {t for t, _ in images} <= {round(f["t"] * 1e9) for f in frames}
-    assert len(images) == len(frames) or dropped
-    by_time = {round(f["t"] * 1e9): f for f in frames}
-    for t, image in images:
-        frame = by_time[t]
-        assert image.format == "jpeg"
-        decoded = cv2.imdecode(np.frombuffer(image.data, np.uint8), cv2.IMREAD_COLOR)
-        assert decoded is not None and decoded.shape == (frame["height"], frame["width"], 3)
-    # One annotation message per perceived frame; its first points are the user's joints.
+    anchor = read_log(flown).anchor
+    at = [anchor.wall_ns_at(f["t"]) for f in frames]  # each frame's time on the wall clock
+    # One annotation message per perceived frame, at its time (log time and stamp); its first
+    # points are the user's joints.
     annotations = messages["/camera/annotations"]
-    assert [t for t, _ in annotations] == [round(f["t"] * 1e9) for f in frames]
+    assert [t for t, _ in annotations] == at
+    assert [_ns(drawn.points[0].timestamp) for _, drawn in annotations if drawn.points] == \
+        [t for (t, drawn) in annotations if drawn.points]
     with_user = 0
     for (_, drawn), frame in zip(annotations, frames):
         if frame["user"] is None:
@@ -118,6 +130,63 @@ def test_the_log_holds_the_camera_its_annotations_and_the_flight_under_foxglove_
     assert max(tf.translation.z for _, tf in messages["/tf"]) > 0.5 and messages["/scene"]
 
 
+def _ns(stamp) -> int:
+    return stamp.seconds * 1_000_000_000 + stamp.nanos
+
+
+def test_the_camera_is_h264_that_decodes_to_every_frame_the_flight_saw(flown: Path) -> None:
+    messages = _messages(flown)
+    frames = [record for _, record in messages["/frame"]]
+    anchor = read_log(flown).anchor
+    video = messages["/camera/video"]
+    # Every perceived frame's picture (one may be left out on a loaded machine, and says so).
+    dropped = sum(json.loads(line.file)["images_dropped"] for _, line in messages["/log"] if "images_dropped" in line.file)
+    assert len(video) == len(frames) - dropped
+    by_time = {anchor.wall_ns_at(f["t"]): f for f in frames}
+    assert {t for t, _ in video} <= set(by_time)
+    assert all(_ns(unit.timestamp) == t and unit.format == "h264" for t, unit in video)
+    # The annotations of a frame have the picture's own time.
+    annotated = {t for t, _ in messages["/camera/annotations"]}
+    assert {t for t, _ in video} <= annotated
+    # Annex B, the first a keyframe with its SPS and PPS; PyAV decodes every one, at the camera's size.
+    assert video[0][1].data.startswith((b"\x00\x00\x00\x01\x67", b"\x00\x00\x01\x67"))
+    codec = av.CodecContext.create("h264", "r")
+    pictures = []
+    for t, unit in video:
+        for packet in codec.parse(unit.data):
+            pictures += codec.decode(packet)
+    for packet in codec.parse(b""):
+        pictures += codec.decode(packet)
+    pictures += codec.decode(None)
+    assert len(pictures) == len(video)
+    assert {(p.height, p.width) for p in pictures} == {(frames[0]["height"], frames[0]["width"])}
+    assert {av.video.frame.PictureType(p.pict_type).name for p in pictures} <= {"I", "P"}  # no B-frames
+    # A reader can seek: a keyframe at least every 2 s of the flight.
+    keys = [t for (t, _), picture in zip(video, pictures) if picture.key_frame]
+    assert keys[0] == video[0][0] and len(keys) >= 2
+    assert max(b - a for a, b in zip(keys, [*keys[1:], video[-1][0]])) <= 2 * 10**9
+
+
+def test_log_times_are_the_wall_clock_and_the_file_says_what_flew(flown_at: Flown) -> None:
+    messages = _messages(flown_at.path)
+    log = read_log(flown_at.path)
+    times = [t for items in messages.values() for t, _ in items]
+    assert times and all(flown_at.wall_before_ns - 10**9 <= t <= flown_at.wall_after_ns + 10**9 for t in times)
+    # Each frame's log time is its monotonic capture time on the wall clock (read again now).
+    for (t, _), frame in zip(messages["/camera/annotations"], log.frames):
+        assert abs(t - flown_at.anchor_after.wall_ns_at(frame["t"])) < 10**9
+    # The records keep the monotonic time.
+    assert all(abs(f["t"] - flown_at.anchor_after.monotonic_at(t)) < 1.0 for (t, _), f in
+               zip(messages["/camera/annotations"], log.frames))
+    with flown_at.path.open("rb") as stream:
+        metadata = {m.name: m.metadata for m in make_reader(stream).iter_metadata()}
+    meta = metadata["pose2drone"]
+    assert {"start_time", "vehicle", "backend", "user", "software_version"} <= set(meta)
+    assert meta["backend"] == "sim" and meta["user"] == "anyone registered" and meta["software_version"] != ""
+    started = datetime.fromisoformat(meta["start_time"])
+    assert abs(started.timestamp() * 1e9 - flown_at.wall_before_ns) < 10 * 10**9 and started.tzinfo is not None
+
+
 def test_replay_and_the_log_tools_read_the_foxglove_log(flown: Path) -> None:
     result = replay(open_log(flown))
     assert result.ticks > 0 and result.mismatches == 0
@@ -139,8 +208,8 @@ def test_fly_foxglove_serves_the_camera_live(tmp_path, nobody_registered) -> Non
         assert line.startswith("Foxglove: ws://127.0.0.1:"), (line, fly.stderr.read() if fly.poll() else "")
         client = FoxgloveClient(line.split()[1], timeout_s=60.0)
         try:
-            client.subscribe("/camera/image")
-            assert client.channels["/camera/image"]["schemaName"] == "foxglove.CompressedImage"
+            client.subscribe("/camera/video")
+            assert client.channels["/camera/video"]["schemaName"] == "foxglove.CompressedVideo"
             first, second = client.next_message(), client.next_message()
         finally:
             client.close()
@@ -148,9 +217,9 @@ def test_fly_foxglove_serves_the_camera_live(tmp_path, nobody_registered) -> Non
         fly.send_signal(signal.SIGINT)
         fly.wait(60)
     assert fly.returncode == 130
-    assert first.topic == "/camera/image" and second.log_time_ns > first.log_time_ns
-    frames = read_log(out / "flight.mcap").frames
-    assert first.log_time_ns in {round(f["t"] * 1e9) for f in frames}  # a frame the log holds too
+    assert first.topic == "/camera/video" and second.log_time_ns > first.log_time_ns
+    log = read_log(out / "flight.mcap")
+    assert first.log_time_ns in {log.anchor.wall_ns_at(f["t"]) for f in log.frames}  # a frame the log holds too
 
 
 def _version_1_log(path: Path, config: Config) -> None:

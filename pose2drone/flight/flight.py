@@ -158,6 +158,8 @@ class Flight:
         self.loop = Loop(config, self.backend, options.mode, carry=self._carry, camera=camera)
         self.keys = KeyInbox(self._emergency_now)
         self.log = FlightLog(self.out_dir / "flight.mcap", config, self._meta())
+        # A source that receives H.264 (the Tello) gives the log its stream as is: no re-encoding.
+        self._source_video = self.source.pass_video(self.log.video)
         self._poses = poses
         self.recorder = VideoRecorder(self.out_dir, options.fps)
         self._was_in_air = False
@@ -193,7 +195,8 @@ class Flight:
 
     def _meta(self) -> dict[str, str]:
         o = self.options
-        return {"backend": o.backend, "source": o.source, "mode": o.mode.value}
+        return {"backend": o.backend, "vehicle": o.connect or o.backend, "source": o.source, "mode": o.mode.value,
+                "user": self.config.identity.user or "anyone registered"}
 
     # --- the threads' callbacks ---------------------------------------------------------------
 
@@ -213,7 +216,7 @@ class Flight:
         self.log.event(Event(self.clock(), "command", "emergency (key)"))
 
     def _on_perceived(self, frame: Frame, record: FrameRecord) -> None:
-        self.log.frame(record, frame.image)
+        self.log.frame(record, None if self._source_video else frame.image)
         self.recorder.offer(frame.image, frame.t)
         self._frame_times.append(record.done_t)
         if record.gesture is not None:

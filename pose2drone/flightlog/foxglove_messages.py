@@ -10,6 +10,7 @@ import numpy as np
 from foxglove.messages import (
     Color,
     CompressedImage,
+    CompressedVideo,
     CubePrimitive,
     FrameTransform,
     ImageAnnotations,
@@ -42,9 +43,9 @@ WHITE = Color(r=1.0, g=1.0, b=1.0, a=1.0)
 LEVELS = {"fault": LogLevel.Error, "refusal": LogLevel.Warning, "warning": LogLevel.Warning}
 
 
-def timestamp(t: float) -> Timestamp:
-    """A record's monotonic time as a Foxglove timestamp (the same clock as the MCAP log time)."""
-    ns = max(0, round(t * 1e9)) if math.isfinite(t) else 0
+def timestamp(ns: int) -> Timestamp:
+    """A log time (Unix epoch ns, wall_clock.WallAnchor) as a Foxglove timestamp: the same as the
+    MCAP log time, so Foxglove pairs an image with its annotations."""
     return Timestamp(ns // 1_000_000_000, ns % 1_000_000_000)
 
 
@@ -53,8 +54,13 @@ def jpeg(image: np.ndarray, quality: int) -> bytes | None:
     return data.tobytes() if ok else None
 
 
-def compressed_image(t: float, data: bytes) -> CompressedImage:
-    return CompressedImage(timestamp=timestamp(t), frame_id=CAMERA_FRAME, data=data, format="jpeg")
+def compressed_image(ns: int, data: bytes) -> CompressedImage:
+    return CompressedImage(timestamp=timestamp(ns), frame_id=CAMERA_FRAME, data=data, format="jpeg")
+
+
+def compressed_video(ns: int, access_unit: bytes) -> CompressedVideo:
+    """One H.264 access unit (Annex B; a keyframe's carries its SPS and PPS), as Foxglove plays it."""
+    return CompressedVideo(timestamp=timestamp(ns), frame_id=CAMERA_FRAME, data=access_unit, format="h264")
 
 
 def _seen(skeleton: Skeleton) -> list[int]:
@@ -81,10 +87,10 @@ def user_joints(record: FrameRecord) -> list[tuple[float, float]]:
     return [(xy[i][0], xy[i][1]) for i in _seen(record.user.skeleton)]
 
 
-def image_annotations(record: FrameRecord) -> ImageAnnotations:
+def image_annotations(record: FrameRecord, ns: int) -> ImageAnnotations:
     """The user's skeleton first (joints, then bones), then everyone else's; the user's head box;
     a caption with name, identity state, view and the gesture being formed."""
-    stamp = timestamp(record.t)
+    stamp = timestamp(ns)
     user = record.user
     points: list[PointsAnnotation] = []
     texts: list[TextAnnotation] = []
@@ -112,11 +118,11 @@ def image_annotations(record: FrameRecord) -> ImageAnnotations:
     return ImageAnnotations(points=points, texts=texts)
 
 
-def log_line(event: Event) -> Log:
+def log_line(event: Event, ns: int) -> Log:
     """An event as a Foxglove log line: its kind as the name, its text as the message, its data
     (as JSON) where a log line has room for more: the `file` field."""
     data = strict_json(event.data) if event.data else ""
-    return Log(timestamp=timestamp(event.t), level=LEVELS.get(event.kind, LogLevel.Info), message=event.text,
+    return Log(timestamp=timestamp(ns), level=LEVELS.get(event.kind, LogLevel.Info), message=event.text,
                name=event.kind, file=data)
 
 
@@ -126,21 +132,21 @@ def _yaw(yaw_deg: float) -> Quaternion:
     return Quaternion(x=0.0, y=0.0, z=math.sin(half), w=math.cos(half))
 
 
-def vehicle_transform(t: float, x: float, y: float, z: float, yaw_deg: float) -> FrameTransform:
+def vehicle_transform(ns: int, x: float, y: float, z: float, yaw_deg: float) -> FrameTransform:
     """The vehicle in the simulator's world frame (z up)."""
-    return FrameTransform(timestamp=timestamp(t), parent_frame_id=WORLD_FRAME, child_frame_id=VEHICLE_FRAME,
+    return FrameTransform(timestamp=timestamp(ns), parent_frame_id=WORLD_FRAME, child_frame_id=VEHICLE_FRAME,
                           translation=Vector3(x=x, y=y, z=z), rotation=_yaw(yaw_deg))
 
 
-def scene(t: float, vehicle: tuple[float, float, float, float], user: tuple[float, float, float] | None) -> SceneUpdate:
+def scene(ns: int, vehicle: tuple[float, float, float, float], user: tuple[float, float, float] | None) -> SceneUpdate:
     """The vehicle as a flat box and the user as a person-sized one, in the world frame."""
     x, y, z, yaw = vehicle
-    entities = [SceneEntity(timestamp=timestamp(t), frame_id=WORLD_FRAME, id="vehicle", cubes=[CubePrimitive(
+    entities = [SceneEntity(timestamp=timestamp(ns), frame_id=WORLD_FRAME, id="vehicle", cubes=[CubePrimitive(
         pose=Pose(position=Vector3(x=x, y=y, z=z), orientation=_yaw(yaw)), size=Vector3(x=0.3, y=0.3, z=0.08),
         color=Color(r=0.2, g=0.5, b=1.0, a=1.0))])]
     if user is not None:
         ux, uy, height = user
-        entities.append(SceneEntity(timestamp=timestamp(t), frame_id=WORLD_FRAME, id="user", cubes=[CubePrimitive(
+        entities.append(SceneEntity(timestamp=timestamp(ns), frame_id=WORLD_FRAME, id="user", cubes=[CubePrimitive(
             pose=Pose(position=Vector3(x=ux, y=uy, z=height / 2.0), orientation=Quaternion(w=1.0)),
             size=Vector3(x=0.3, y=0.5, z=height), color=Color(r=0.1, g=0.9, b=0.2, a=0.8))]))
     return SceneUpdate(entities=entities)

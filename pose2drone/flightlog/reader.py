@@ -1,6 +1,8 @@
 """Reads a flight log back: a closed one, or one cut short by a crash (no footer, half a record
-at the end), of which it returns every whole message. Logs of both versions: 2 (Foxglove's
-schemas, events as foxglove.Log on /log) and 1 (JSON only, events on /event).
+at the end), of which it returns every whole message. Logs of every version: 3 (Unix epoch log
+times through the anchor in the /config message), 2 (Foxglove's schemas, events as foxglove.Log on
+/log, monotonic log times) and 1 (JSON only, events on /event). Every record read back holds its
+monotonic time, as written; `anchor` turns it into wall-clock time where the log has one.
 
 `open_log` streams: its records() reads the file once, one message at a time, in constant memory
 (the log tools use it on flights of any length); `read_log` holds every record in lists (tests,
@@ -22,6 +24,7 @@ from mcap.stream_reader import StreamReader
 
 from pose2drone.flightlog.schemas import CONFIG_TOPIC, EVENT_TOPIC, FRAME_TOPIC, LOG_TOPIC, TICK_TOPIC
 from pose2drone.flightlog.protobuf_messages import decoder
+from pose2drone.flightlog.wall_clock import WallAnchor
 from pose2drone.config import Config, ConfigError, overlay
 from pose2drone.errors import UserError
 
@@ -69,6 +72,7 @@ class LoggedFlight(_LoggedConfig):
     config_data: dict[str, Any] | None = None  # config_as_dict of the flight's config
     meta: dict[str, str] = field(default_factory=dict)
     complete: bool = False  # the writer closed the file (else a crash cut it short)
+    anchor: WallAnchor | None = None  # the clocks' link (None: a log of version 2 or older)
 
     def records(self) -> Iterator[tuple[str, dict[str, Any]]]:
         yield from ((FRAME, r) for r in self.frames)
@@ -87,6 +91,7 @@ class FlightStream(_LoggedConfig):
         head = next((m for kind, m in _messages(path, self._ended, head_only=True) if kind == CONFIG_TOPIC), {})
         self.config_data = head.get("config")
         self.meta = {str(k): str(v) for k, v in (head.get("meta") or {}).items()}
+        self.anchor = WallAnchor.from_meta(head.get("anchor") or {})  # None: a log of version 2 or older
 
     def records(self) -> Iterator[tuple[str, dict[str, Any]]]:
         for topic, message in _messages(self.path, self._ended):
@@ -109,7 +114,7 @@ def read_log(path: str | Path) -> LoggedFlight:
     for kind, message in stream.records():
         by_kind[kind].append(message)
     return LoggedFlight(stream.path, by_kind[FRAME], by_kind[TICK], by_kind[EVENT], stream.config_data, stream.meta,
-                        stream.complete)
+                        stream.complete, stream.anchor)
 
 
 def with_records(log: LoggedFlight | FlightStream) -> LoggedFlight | FlightStream:
@@ -138,15 +143,17 @@ def _timed(message: dict[str, Any]) -> bool:
     return isinstance(t, int | float) and not isinstance(t, bool)
 
 
-def _event(log_line: Any) -> dict[str, Any]:
-    """A foxglove.Log line back as the event it was written from (foxglove_messages.log_line)."""
+def _event(log_line: Any, anchor: WallAnchor | None) -> dict[str, Any]:
+    """A foxglove.Log line back as the event it was written from (foxglove_messages.log_line);
+    its stamp back on the monotonic clock through the anchor (none: it was monotonic already)."""
     stamp = log_line.timestamp
     try:
         data = json.loads(log_line.file) if log_line.file else {}
     except ValueError:
         data = {}
     # Time 0: the event had no time (NaN), so it cannot be placed.
-    t = stamp.seconds + stamp.nanos * 1e-9 if stamp.seconds or stamp.nanos else None
+    ns = stamp.seconds * 1_000_000_000 + stamp.nanos
+    t = None if not ns else anchor.monotonic_at(ns) if anchor is not None else ns * 1e-9
     return {"t": t, "kind": log_line.name, "text": log_line.message, "data": data if isinstance(data, dict) else {}}
 
 
@@ -172,6 +179,7 @@ def _read(stream: BinaryIO, head_only: bool) -> Iterator[tuple[str, dict[str, An
     topics: dict[int, str] = {}
     schemas: dict[int, Schema] = {}
     log_decoder: Callable[[bytes], Any] | None = None
+    anchor: WallAnchor | None = None
     try:
         for record in StreamReader(stream, skip_magic=False).records:
             if isinstance(record, Schema):
@@ -184,11 +192,13 @@ def _read(stream: BinaryIO, head_only: bool) -> Iterator[tuple[str, dict[str, An
             elif isinstance(record, Message):
                 topic = topics.get(record.channel_id)
                 if topic == LOG_TOPIC and log_decoder is not None:
-                    message = _event(log_decoder(record.data))
+                    message = _event(log_decoder(record.data), anchor)
                 elif topic in KINDS or topic == CONFIG_TOPIC:
                     message = json.loads(record.data)
                 else:
                     continue  # images, annotations, plots: for Foxglove, not for us
+                if topic == CONFIG_TOPIC and isinstance(message, dict):
+                    anchor = WallAnchor.from_meta(message.get("anchor") or {})
                 if isinstance(message, dict) and (topic == CONFIG_TOPIC or _timed(message)):
                     yield topic, message
                 if head_only:

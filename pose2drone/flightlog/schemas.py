@@ -11,7 +11,8 @@ TICK_TOPIC = "/tick"  # the tick record: what replay needs to run the controller
 EVENT_TOPIC = "/event"  # version 1 only: the events as JSON
 CONFIG_TOPIC = "/config"
 # Foxglove's well-known schemas (foxglove.<Name>, protobuf-encoded by the SDK).
-IMAGE_TOPIC = "/camera/image"  # foxglove.CompressedImage
+IMAGE_TOPIC = "/camera/image"  # foxglove.CompressedImage: JPEG ([app] log_video = "jpeg")
+VIDEO_TOPIC = "/camera/video"  # foxglove.CompressedVideo: H.264, Annex B, no B-frames
 ANNOTATIONS_TOPIC = "/camera/annotations"  # foxglove.ImageAnnotations, at the image's time
 LOG_TOPIC = "/log"  # foxglove.Log: the events
 TF_TOPIC = "/tf"  # foxglove.FrameTransform: the simulated vehicle in the world
@@ -70,6 +71,7 @@ SCHEMAS: dict[str, dict[str, Any]] = {
         "photo": {"type": "boolean"}, "record": {"type": "boolean"}, "maneuver": TEXT, "refused": TEXT, "stopping": {"type": "boolean"},
     }, title="pose2drone.TickRecord"),
     CONFIG_TOPIC: _object({"version": {"type": "integer"}, "config": {"type": "object"},
-                           "meta": {"type": "object", "additionalProperties": {"type": "string"}}},
+                           "meta": {"type": "object", "additionalProperties": {"type": "string"}},
+                           "anchor": {"type": "object", "additionalProperties": {"type": "string"}}},
                           title="pose2drone.FlightConfig"),
 }

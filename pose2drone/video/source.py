@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from types import TracebackType
 
@@ -65,6 +65,11 @@ class FrameSource(ABC):
 
     @abstractmethod
     def stats(self) -> SourceStats: ...
+
+    def pass_video(self, sink: Callable[[float, bytes], None]) -> bool:
+        """A source that receives H.264 (the Tello) hands each access unit to sink(t, unit) as
+        received and returns True; any other has no stream to hand and returns False."""
+        return False
 
     @abstractmethod
     def close(self) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import socket
 import threading
 import time
+from collections.abc import Callable
 
 from pose2drone.config import VideoConfig
 from pose2drone.video.live import LiveSource
@@ -40,7 +41,15 @@ class TelloVideoSource(LiveSource):
             raise SourceError(f"cannot listen for Tello video on {host}:{port}: {exc}") from None
         self._sock.settimeout(_POLL_S)
         self.address: tuple[str, int] = self._sock.getsockname()
+        self._video_sink: Callable[[float, bytes], None] | None = None
         self._start()
+
+    def pass_video(self, sink: Callable[[float, bytes], None]) -> bool:
+        """Hands every H.264 access unit, as received, to sink(arrival time, unit) on the reader
+        thread (the flight log keeps the drone's own stream: no re-encoding)."""
+        self._video_sink = sink
+        self._decoder.keep_units = True
+        return True
 
     def _read_loop(self, stop: threading.Event) -> None:
         while not stop.is_set():
@@ -51,7 +60,11 @@ class TelloVideoSource(LiveSource):
             # Arrival of the datagram that let the parser close the picture: the closest to
             # capture time there is (one frame late, see tello_stream).
             t = time.monotonic()
-            for image in self._decoder.feed(datagram):
+            images = self._decoder.feed(datagram)
+            if self._video_sink is not None:
+                for unit in self._decoder.take_units():
+                    self._video_sink(t, unit)
+            for image in images:
                 self._slot.put(image, t)
 
     def _release(self) -> None:

@@ -7,6 +7,9 @@ byte stream whatever the datagram boundaries, and its decoder conceals damage an
 again at the next keyframe. The pictures it flags as corrupt are dropped and counted; it flags
 only some, so a lossy link still yields smeared pictures. No method raises on bad input.
 
+Pass-through (keep_units): the access units the parser finds are kept as received, for the
+flight log to store without decoding and re-encoding them; joined, they are the stream itself.
+
 Latency: the parser closes a picture when the next one starts, so a picture is decoded when the
 first datagram of the following one arrives (one frame interval, 33 ms at 30 fps). Closing it at
 the end of a chunk run would save that, but a run may end between two slices of one picture.
@@ -41,6 +44,22 @@ class TelloStreamDecoder:
         self.frames_corrupt = 0
         self.decode_errors = 0
         self.decoder_resets = 0
+        self.keep_units = False
+        self._units: list[bytes] = []
+
+    def take_units(self) -> list[bytes]:
+        """The access units (Annex B, as received) completed since the last call, oldest first;
+        kept only while keep_units is set."""
+        units, self._units = self._units, []
+        return units
+
+    def flush_units(self) -> list[bytes]:
+        """At the stream's end: the last access unit too (the parser holds it until the next starts)."""
+        try:
+            packets = self._codec.parse(b"")
+        except av.error.FFmpegError:
+            packets = []
+        return self.take_units() + ([bytes(p) for p in packets] if self.keep_units else [])
 
     def feed(self, datagram: bytes) -> list[np.ndarray]:
         """The pictures (H×W×3 uint8 BGR) this datagram completed, oldest first; often none."""
@@ -65,6 +84,8 @@ class TelloStreamDecoder:
             self.decode_errors += 1
             return []
         self._pending_bytes = 0 if packets else self._pending_bytes + len(data)
+        if self.keep_units:
+            self._units += [bytes(p) for p in packets]
         if self._pending_bytes > self._max_pending_bytes:
             self._reset()
         return packets
