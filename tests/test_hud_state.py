@@ -25,12 +25,26 @@ def test_a_repeated_warning_is_one_entry_with_its_count_and_first_and_last_time(
         clock.now += 1.0
     board.add("battery low")
     assert board.as_json() == [
-        {"text": "battery low", "count": 1, "first": 103.0, "last": 103.0},
-        {"text": "no fresh perception", "count": 3, "first": 100.0, "last": 102.0},
+        {"text": "battery low", "count": 1, "first": 103.0, "last": 103.0, "cleared": False},
+        {"text": "no fresh perception", "count": 3, "first": 100.0, "last": 102.0, "cleared": False},
     ]
     clock.now += 1.0
     board.add("link slow")  # over the limit: the one heard of least recently goes
     assert [w["text"] for w in board.as_json()] == ["link slow", "battery low"]
+
+
+def test_a_warning_that_cleared_says_so_until_it_comes_back() -> None:
+    clock = Clock()
+    board = WarningBoard(clock=clock)
+    board.add("no fresh perception")
+    board.cleared("no fresh perception")
+    board.cleared("never seen")  # nothing to mark
+    assert board.as_json() == [{"text": "no fresh perception", "count": 1, "first": 100.0, "last": 100.0,
+                                "cleared": True}]
+    clock.now += 5.0
+    board.add("no fresh perception")
+    assert board.as_json() == [{"text": "no fresh perception", "count": 2, "first": 100.0, "last": 105.0,
+                                "cleared": False}]
 
 
 def test_the_state_carries_its_own_time_and_ages_are_never_negative() -> None:

@@ -55,7 +55,7 @@ from pose2drone.runtime.perception_pipeline import PerceptionPipeline
 from pose2drone.flight.photos import save_photo
 from pose2drone.runtime.records import Event, FrameRecord, TickRecord
 from pose2drone.flight.video_recorder import VideoRecorder, elapsed_s
-from pose2drone.flight.warning_tap import WarningTap
+from pose2drone.flight.warning_tap import WarningNote, WarningTap
 from pose2drone.flight.workers import CommandRunner, PerceptionWorker
 from pose2drone.config import CameraProfile, Config
 from pose2drone.control.modes import Command, Key, Mode
@@ -165,7 +165,7 @@ class Flight:
         self._was_in_air = False
         self._finishing: list[threading.Thread] = []  # videos stopped, their files still being finished
         self.live: LiveServer | None = None
-        self.warnings = WarningTap(self._on_warning)
+        self.warnings = WarningTap(self._on_warning, self.clock)
         self.runner = CommandRunner(self._on_command_error)
         self._telemetry: Telemetry | None = None
         self.worker = PerceptionWorker(self.source, process or default_pipeline(config, camera),
@@ -224,9 +224,10 @@ class Flight:
         if self.feed is not None:
             self.feed.offer(frame.image, record)
 
-    def _on_warning(self, text: str) -> None:
-        self._warnings.add(text)
-        self.log.event(Event(self.clock(), "warning", text))
+    def _on_warning(self, note: WarningNote) -> None:
+        (self._warnings.cleared if note.cleared else self._warnings.add)(note.text)
+        if note.line is not None:
+            self.log.event(Event(self.clock(), "warning", note.line))
 
     def _on_command_error(self, text: str) -> None:
         log.warning("%s", text)
@@ -364,6 +365,7 @@ class Flight:
             poses = self._poses()
             if poses is not None:
                 self.log.pose(now, *poses)
+        self.warnings.clear_due()
         self.log.flush_if_due()
         self._ticks += 1
         if self.feed is not None:
@@ -406,8 +408,6 @@ class Flight:
         if out.started is not None:
             self._last_gesture = {"name": out.started, "t": now}
             self.log.event(Event(now, "maneuver", f"{out.started} started", {"gesture": out.started}))
-        if last is not None and last.action is not out.action and out.action is not Action.FLY:
-            self.log.event(Event(now, "warning", f"supervisor: {out.action.value} ({out.reason})"))
         self._last = out
 
     def _note_recording(self, out: ControlOutput, telemetry: Telemetry, now: float) -> None:

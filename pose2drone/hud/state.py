@@ -13,8 +13,9 @@ from pose2drone.types import Telemetry
 
 
 class WarningBoard:
-    """The warnings the HUD lists: each text once, with how often it came and when first and last
-    (wall-clock seconds, for the page to show as times of day); the most recent `limit` texts."""
+    """The warnings the HUD lists: each text once, with how often it came, when first and last
+    (wall-clock seconds, for the page to show as times of day) and whether it has cleared; the
+    most recent `limit` texts."""
 
     def __init__(self, limit: int = 8, clock: Callable[[], float] = time.time) -> None:
         self._limit = limit
@@ -28,9 +29,16 @@ class WarningBoard:
             entry = self._seen.pop(text, None) or {"text": text, "count": 0, "first": now}
             entry["count"] += 1
             entry["last"] = now
+            entry["cleared"] = False
             self._seen[text] = entry  # re-inserted: the dict stays ordered by last time
             while len(self._seen) > self._limit:
                 del self._seen[next(iter(self._seen))]
+
+    def cleared(self, text: str) -> None:
+        """The warning has stopped coming (the page shows it as over); it comes back with add()."""
+        with self._lock:
+            if text in self._seen:
+                self._seen[text]["cleared"] = True
 
     def as_json(self) -> list[dict[str, Any]]:
         """Newest first."""
