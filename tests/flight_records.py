@@ -77,6 +77,9 @@ def simulated_flight(config: Config | None = None) -> Flight:
         t = T0 + i / CONTROL_HZ
         if i % 2 == 0:
             frames.append(_frame(len(frames), t - LATENCY_S, rng))
+            if frames[-1].gesture is not None:  # as the app logs each recognition
+                name = frames[-1].gesture
+                events.append(Event(frames[-1].t, "gesture", f"recognised {name}", {"name": name}))
         done = [f for f in frames if f.done_t <= t]
         newest = done[-1].observation if done else newest
         keys = KEYS.get(i, ())
@@ -86,8 +89,8 @@ def simulated_flight(config: Config | None = None) -> Flight:
         if output.mode is not mode:
             events.append(Event(t, "mode", f"{mode.value} -> {output.mode.value}"))
             mode = output.mode
-        if output.started:
-            events.append(Event(t, "gesture", output.started))
+        if output.started:  # as the app logs each execution
+            events.append(Event(t, "maneuver", f"{output.started} started", {"gesture": output.started}))
         if output.command is not None:
             events.append(Event(t, "command", output.command.value))
         if output.photo:

@@ -9,6 +9,7 @@ import math
 import subprocess
 import sys
 import threading
+from collections import Counter
 from pathlib import Path
 
 import pytest
@@ -84,16 +85,20 @@ def test_summary_figures(log_path: Path) -> None:
     assert s["user_tracked_share"] == pytest.approx(108 / 120)
     assert s["user_share_by_name"] == {"alice": pytest.approx(108 / 120)}
     assert set(s["user_share_by_state"]) == {"matched", "tracked"}
-    # Held over several frames, each gesture counts once.
-    assert s["gestures_recognised"] == {"Right": 1, "Cheese": 1}
-    assert s["gestures_executed"] == {"Right": 1, "Cheese": 1}
+    # As /log holds them: each recognition (held over several frames: each frame's) and each execution.
+    log = read_log(log_path)
+    lines = Counter((e["kind"], e["data"].get("name") or e["data"].get("gesture")) for e in log.events)
+    assert s["gestures_recognised"] == {"Right": lines["gesture", "Right"], "Cheese": lines["gesture", "Cheese"]}
+    assert s["gestures_recognised"] == {"Right": 5, "Cheese": 3}
+    assert s["gestures_executed"] == {"Right": 1, "Cheese": 1} == {
+        "Right": lines["maneuver", "Right"], "Cheese": lines["maneuver", "Cheese"]}
     [maneuver] = s["maneuvers"]
     assert maneuver["name"] == "Right" and 2.0 < maneuver["start_s"] < maneuver["end_s"] < 5.0
     assert [(c["from"], c["to"]) for c in s["mode_changes"]] == [("gesture", "follow+gesture"),
                                                                  ("follow+gesture", "manual")]
     assert s["commands"] == {"takeoff": 1, "land": 1}
     assert (s["photos"], s["photos_saved"]) == (2, 2)
-    assert [w["text"] for w in s["warnings"]] == ["distance estimate lost"]
+    assert [(w["text"], w["count"]) for w in s["warnings"]] == [("distance estimate lost", 1)]
     assert [f["text"] for f in s["faults"]] == ["video stalled"]
     assert s["min_battery_pct"] == pytest.approx(90.0 - 0.02 * 239)
     assert s["max_height_m"] == pytest.approx(1.2)
@@ -108,6 +113,13 @@ def test_log_summary_command(log_path: Path, capsys: pytest.CaptureFixture[str])
     assert main(["log", "summary", str(log_path)]) == 0
     text = capsys.readouterr().out
     assert "follow+gesture -> manual" in text and "video stalled" in text
+    assert "recognitions: Right 5, Cheese 3; executions: Right 1, Cheese 1" in text
+    # One line per warning, at the local time of day it came.
+    anchor, start_t = read_log(log_path).anchor, T0 - 0.05
+    warned = anchor.local(T0 + 100 / 30).strftime("%H:%M:%S.%f")[:-4]
+    assert [line for line in text.splitlines() if "distance estimate lost" in line] == [
+        f"  {warned}  distance estimate lost"]
+    assert f"started at {anchor.local(start_t).isoformat(timespec='seconds')}" in text
 
 
 def test_a_log_cut_anywhere_reads_back_its_intact_prefix(flight: Flight, tmp_path: Path) -> None:

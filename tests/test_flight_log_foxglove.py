@@ -24,7 +24,11 @@ from foxglove_client import FoxgloveClient
 from pose2drone.flight.flight import Flight, FlightOptions
 from pose2drone.flightlog.reader import open_log, read_log
 from pose2drone.flightlog.replay import replay
-from pose2drone.flightlog.summary import summarize
+from pose2drone.flightlog.plot import time_label
+from pose2drone.flightlog.scan import scan
+from pose2drone.flightlog.summary import format_summary, summarize
+from pose2drone.flightlog.writer import FlightLog
+from pose2drone.runtime.records import Event
 from pose2drone.flightlog.protobuf_messages import decoder
 from pose2drone.flightlog.wall_clock import WallAnchor
 from pose2drone.config import Config, config_as_dict, load_config
@@ -247,6 +251,56 @@ def test_a_log_from_before_foxglove_schemas_still_reads(tmp_path) -> None:
     figures = summarize(open_log(path))
     assert figures["commands_sent"] == [{"t_s": 0.0, "command": "takeoff", "cause": "key"}]
     assert [w["text"] for w in figures["warnings"]] == ["old warning"] and math.isclose(figures["duration_s"], 1.0)
+    # No anchor in it: times from the log's start in seconds, no time of day made up.
+    assert log.anchor is None and figures["started_at"] is None
+    text = format_summary(figures)
+    assert "     0.00 s  takeoff: key" in text and "     1.00 s  old warning" in text and "started in manual" in text
+    assert time_label(scan(open_log(path))) == "time (s)"
+
+
+def test_a_log_with_monotonic_log_times_still_reads(tmp_path) -> None:
+    """Version 2: Foxglove's schemas, log times and stamps on the monotonic clock, no anchor."""
+    path = tmp_path / "v2.mcap"
+    log = FlightLog(path, Config(), {"mode": "manual"}, anchor=WallAnchor(0, 0))  # wall = monotonic: as v2 wrote
+    log.event(Event(1068.25, "command", "takeoff", {"reason": "key"}))
+    log.event(Event(1069.5, "stop", "ended", {"code": 0}))
+    log.close()
+    _strip_anchor(path)
+    read = read_log(path)
+    assert read.anchor is None and [e["t"] for e in read.events] == [1068.25, 1069.5]
+    figures = summarize(open_log(path))
+    assert figures["ended"] == {"t_s": 1.25, "reason": "ended", "code": 0} and figures["started_at"] is None
+
+
+def _strip_anchor(path: Path) -> None:
+    """Rewrites the /config message without its anchor, as a version 2 log holds it."""
+    from mcap.reader import make_reader
+    from mcap.writer import Writer as McapWriter
+
+    with path.open("rb") as stream:
+        reader = make_reader(stream)
+        messages = list(reader.iter_messages(log_time_order=False))
+    out = path.with_suffix(".tmp")
+    with out.open("wb") as stream:
+        writer = McapWriter(stream)
+        writer.start()
+        schemas, channels = {}, {}
+        for schema, channel, message in messages:
+            if schema.id not in schemas:
+                schemas[schema.id] = writer.register_schema(schema.name, schema.encoding, schema.data)
+            if channel.id not in channels:
+                channels[channel.id] = writer.register_channel(channel.topic, channel.message_encoding,
+                                                               schemas[schema.id])
+            data = message.data
+            if channel.topic == "/config":
+                config = json.loads(data)
+                del config["anchor"]
+                config["version"] = 2
+                data = json.dumps(config).encode()
+            writer.add_message(channels[channel.id], log_time=message.log_time, data=data,
+                               publish_time=message.publish_time)
+        writer.finish()
+    out.replace(path)
 
 
 def test_a_foxglove_port_in_use_is_one_line_before_any_vehicle_is_touched(tmp_path, nobody_registered) -> None:

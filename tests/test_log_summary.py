@@ -4,18 +4,22 @@ ground and name every command with its cause."""
 
 from __future__ import annotations
 
+import socket
 import threading
 from pathlib import Path
 
 import pytest
 
 from app_support import wait_until
+from bridges.base import ConnectFailed
 from conftest import DATA
 from pose2drone.flight.flight import Flight, FlightOptions, FlightResult
 from pose2drone.flightlog.plot import height_battery_figure, plot_log
 from pose2drone.flightlog.reader import LogError, read_log, with_records
 from pose2drone.flightlog.summary import format_summary, summarize
 from pose2drone.config import load_config
+from pose2drone.errors import UserError
+from pose2drone.video.source import SourceError
 from pose2drone.control.modes import Mode
 from pose2drone.sim.wall_clock import WallClockSim
 
@@ -54,7 +58,10 @@ def test_a_flight_ended_by_ctrl_c_lists_the_hold_and_the_land_with_their_cause(t
     text = format_summary(s)
     assert "hold: interrupted (Ctrl-C)" in text and "land: interrupted (Ctrl-C)" in text
     # The plot runs to the last tick: the drone on the ground.
-    height = height_battery_figure(log).axes[0].lines[0]
+    figure = height_battery_figure(log)
+    height = figure.axes[0].lines[0]
+    start = log.anchor.local(min(r["t"] for r in (*log.frames, *log.ticks, *log.events)))
+    assert figure.axes[-1].get_xlabel() == f"time (s) from {start.strftime('%H:%M:%S.%f')[:-4]} local time"
     start_t = min(r["t"] for r in (*log.frames, *log.ticks, *log.events))
     assert height.get_xdata()[-1] == pytest.approx(log.ticks[-1]["t"] - start_t)
     assert height.get_ydata()[-1] == pytest.approx(0.0, abs=0.01)
@@ -87,3 +94,45 @@ def test_a_log_with_no_record_is_one_clear_error(tmp_path: Path) -> None:
     empty.write_bytes(b"")
     with pytest.raises(LogError, match="the file is empty"):
         read_log(empty)
+
+
+class _Unanswered(WallClockSim):
+    """A vehicle that never completes the handshake."""
+
+    def connect(self) -> None:
+        raise ConnectFailed("no heartbeat in 5 s")
+
+
+def test_a_flight_that_never_connected_leaves_a_log_whose_summary_says_why(tmp_path: Path) -> None:
+    config = load_config()
+    flight = Flight(config, FlightOptions(backend="sim", source=str(PHOTOS), out_dir=tmp_path / "flight", hud=False),
+                    backend=_Unanswered(config))
+    result = flight.run()
+    assert result.code == 1 and result.reason.startswith("never connected: cannot connect to the sim vehicle")
+    s = summarize(read_log(result.log_path))
+    assert s["ended"]["reason"] == result.reason and s["ended"]["code"] == 1
+    assert f"never connected: cannot connect to the sim vehicle" in format_summary(s)
+    assert [p.name for p in (tmp_path / "flight").iterdir()] == ["flight.mcap"]
+
+
+def test_a_flight_that_cannot_start_leaves_no_folder(tmp_path: Path) -> None:
+    config = load_config()
+    with pytest.raises(SourceError):
+        Flight(config, FlightOptions(backend="sim", source=str(tmp_path / "no such folder"),
+                                     out_dir=tmp_path / "no-source", hud=False), backend=WallClockSim(config))
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        with pytest.raises(UserError):
+            Flight(config, FlightOptions(backend="sim", source=str(PHOTOS), out_dir=tmp_path / "hud-busy",
+                                         hud_host="127.0.0.1", hud_port=taken.getsockname()[1]),
+                   backend=WallClockSim(config))
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_summary_names_how_the_flight_ended(tmp_path: Path) -> None:
+    result, path = fly_until_airborne_then(tmp_path, lambda flight: flight.interrupt())
+    s = summarize(read_log(path))
+    assert s["ended"]["reason"] == "interrupted (Ctrl-C)" and s["ended"]["code"] == 130
+    [line] = [line for line in format_summary(s).splitlines() if line.startswith("ended")]
+    assert line.endswith("interrupted (Ctrl-C) (exit code 130)")

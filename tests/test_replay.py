@@ -67,7 +67,8 @@ def test_replay_catches_one_changed_setpoint(flight: Flight, tmp_path: Path,
     assert first.replayed == sent != first.logged
     assert main(["replay", str(path)]) == 1
     out = capsys.readouterr().out
-    assert "tick 120" in out and "sent.right" in out
+    at = read_log(path).anchor.local(first.t).strftime("%H:%M:%S.%f")[:-4]  # the tick's local time of day
+    assert f"tick 120 at {at} " in out and "sent.right" in out
     assert main(["replay", str(path), "--json"]) == 1
     figures = json.loads(capsys.readouterr().out)
     assert (figures["ticks"], figures["mismatches"], figures["first_mismatch"]["axis"]) == (240, 1, "right")

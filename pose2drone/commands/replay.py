@@ -19,8 +19,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from pose2drone.flightlog.reader import open_log
     from pose2drone.flightlog.replay import replay
+    from pose2drone.flightlog.wall_clock import time_of_day
 
-    result = replay(open_log(args.file))  # a bad log raises LogError: one line, exit 2
+    log = open_log(args.file)
+    result = replay(log)  # a bad log raises LogError: one line, exit 2
     first = result.first
     if args.json:
         print(json.dumps({"ticks": result.ticks, "mismatches": result.mismatches,
@@ -30,6 +32,7 @@ def run(args: argparse.Namespace) -> int:
     elif first is None:
         print(f"{result.ticks} ticks reproduced exactly")
     else:
-        print(f"{result.mismatches} of {result.ticks} ticks differ; first: tick {first.tick} (t={first.t!r}) "
+        at = f"at {time_of_day(log.anchor.wall_ns_at(first.t))} " if log.anchor is not None else ""
+        print(f"{result.mismatches} of {result.ticks} ticks differ; first: tick {first.tick} {at}(t={first.t!r}) "
               f"{first.setpoint}.{first.axis} logged {first.logged!r}, replayed {first.replayed!r}")
     return 0 if result.ticks and first is None else 1

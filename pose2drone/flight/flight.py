@@ -151,15 +151,11 @@ class Flight:
         self.clock = clock
         self._sleep = sleep
         self.out_dir = options.out_dir
-        self.out_dir.mkdir(parents=True, exist_ok=True)
         self.backend = backend or make_backend(options.backend, config, options.connect)
         self.source = source or open_source(options, config)
         camera = source_camera(options.source, config)  # the [camera] profile behind the frames
         self.loop = Loop(config, self.backend, options.mode, carry=self._carry, camera=camera)
         self.keys = KeyInbox(self._emergency_now)
-        self.log = FlightLog(self.out_dir / "flight.mcap", config, self._meta())
-        # A source that receives H.264 (the Tello) gives the log its stream as is: no re-encoding.
-        self._source_video = self.source.pass_video(self.log.video)
         self._poses = poses
         self.recorder = VideoRecorder(self.out_dir, options.fps)
         self._was_in_air = False
@@ -188,10 +184,26 @@ class Flight:
         self._announce: Callable[[str], None] | None = None
         self.feed: HudFeed | None = None
         self.server: HudServer | None = None
-        if options.hud:
-            self._bind_hud()  # here, before run() connects: a busy port must not strand a connected vehicle
-        if options.foxglove_port is not None:
-            self._bind_foxglove()
+        # The folder and its log come last: a flight that cannot even start leaves nothing behind.
+        made_folder = not self.out_dir.exists()
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.log = FlightLog(self.out_dir / "flight.mcap", config, self._meta())
+        # A source that receives H.264 (the Tello) gives the log its stream as is: no re-encoding.
+        self._source_video = self.source.pass_video(self.log.video)
+        try:
+            if options.hud:
+                self._bind_hud()  # here, before run() connects: a busy port must not strand a connected vehicle
+            if options.foxglove_port is not None:
+                self._bind_foxglove()
+        except Exception:
+            self._discard_log(made_folder)
+            raise
+
+    def _discard_log(self, made_folder: bool) -> None:
+        self.log.close()
+        self.log.path.unlink(missing_ok=True)
+        if made_folder:
+            self.out_dir.rmdir()
 
     def _meta(self) -> dict[str, str]:
         o = self.options
@@ -244,7 +256,7 @@ class Flight:
             self._start()
             self._fly(started)
         except VehicleUnreachable as exc:  # never connected: nothing to stop, no failsafe to speak of
-            reason, code = str(exc), exc.exit_code
+            reason, code = f"never connected: {exc}", exc.exit_code
         except _Stop as stop:
             reason, code = stop.reason, stop.code
             self._stop_safely(stop)

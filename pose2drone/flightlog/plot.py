@@ -11,6 +11,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from pose2drone.flightlog.scan import FlightRecords, FlightScan, Series, scan
+from pose2drone.flightlog.wall_clock import time_of_day
 
 AXES = (("forward", "forward (m/s)"), ("right", "right (m/s)"), ("up", "up (m/s)"), ("yaw_rate_dps", "yaw (deg/s)"))
 COMMAND_COLOURS = {"takeoff": "tab:green", "land": "tab:brown", "hold": "tab:olive", "emergency": "tab:red"}
@@ -57,12 +58,17 @@ def _figure(rows: int, title: str) -> tuple[Figure, list[Axes]]:
     fig = Figure(figsize=(11, 2.4 * rows + 1), layout="constrained")
     axes = list(np.atleast_1d(fig.subplots(rows, 1, sharex=True)))
     fig.suptitle(title)
-    axes[-1].set_xlabel("time (s)")
     return fig, axes
 
 
+def time_label(s: FlightScan) -> str:
+    """The time axis: seconds from the log's start, at its local time of day where the log says."""
+    return "time (s)" if s.start_wall_ns is None else f"time (s) from {time_of_day(s.start_wall_ns)} local time"
+
+
 def _finish(fig: Figure, axes: list[Axes], s: FlightScan, path: Path | None) -> Figure:
-    """Marks the events on every plot and saves the figure (unless path is None)."""
+    """Marks the events on every plot, labels the time axis and saves the figure (unless path is None)."""
+    axes[-1].set_xlabel(time_label(s))
     for i, ax in enumerate(axes):
         _mark_events(ax, s, label=i == 0)
         ax.grid(alpha=0.3)

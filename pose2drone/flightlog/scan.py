@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from pose2drone.flightlog.reader import EVENT, FRAME, TICK
+from pose2drone.flightlog.wall_clock import WallAnchor
 from pose2drone.config import Config
 
 AXES = ("forward", "right", "up", "yaw_rate_dps")
@@ -23,6 +24,7 @@ class FlightRecords(Protocol):
     path: Path
     meta: dict[str, str]
     complete: bool
+    anchor: WallAnchor | None
 
     def records(self) -> Iterator[tuple[str, dict[str, Any]]]: ...
 
@@ -106,13 +108,12 @@ class FlightScan:
     max_height_after_takeoff_m: float | None = None
     ended_on_ground: bool | None = None
     series: Series | None = None
+    start_wall_ns: int | None = None  # start_t on the wall clock (None: a log without the clocks' anchor)
 
 
 class _Scanner:
-    def __init__(self, held_gap_s: float, series: bool) -> None:
+    def __init__(self, series: bool) -> None:
         self.s = FlightScan(start_t=float("inf"), end_t=float("-inf"), series=Series() if series else None)
-        self._held_gap_s = held_gap_s
-        self._last_gesture: dict[str, float] = {}
         self._maneuver: list[Any] | None = None  # [name, start, end]
         self._mode: str | None = None
 
@@ -128,11 +129,6 @@ class _Scanner:
             s.users += 1
             s.user_states[user.get("state")] += 1
             s.user_names[user.get("name")] += 1
-        name = frame.get("gesture")
-        if name is not None:
-            if name not in self._last_gesture or t - self._last_gesture[name] >= self._held_gap_s:
-                s.recognised.append((t, name))
-            self._last_gesture[name] = t
         if s.series is not None:
             s.series.frame(frame)
 
@@ -147,8 +143,6 @@ class _Scanner:
             s.mode_changes.append(ModeChange(t, str(self._mode), str(mode)))
         self._mode = mode
         self._maneuver_tick(tick.get("maneuver"), t)
-        if tick.get("started"):
-            s.executed.append((t, tick["started"]))
         s.keys += [(t, key) for key in tick.get("keys") or ()]
         s.photos_asked += bool(tick.get("photo"))
         self._telemetry(tick.get("telemetry") or {})
@@ -178,11 +172,16 @@ class _Scanner:
         s.ended_on_ground = not in_air
 
     def event(self, event: dict[str, Any]) -> None:
-        kind = event.get("kind")
-        self.s.events.setdefault(str(kind), []).append({"t_s": event["t"], "text": event["text"]})
-        if kind == "command":
-            name, _, aside = str(event["text"]).partition(" (")
-            data = event.get("data") if isinstance(event.get("data"), dict) else {}
+        kind, text, t = event.get("kind"), str(event.get("text")), event["t"]
+        data = event.get("data") if isinstance(event.get("data"), dict) else {}
+        self.s.events.setdefault(str(kind), []).append({"t_s": t, "text": text, "data": data})
+        # What /log holds: each recognition ("recognised Up") and each execution ("Up started").
+        if kind == "gesture":
+            self.s.recognised.append((t, str(data.get("name") or text.removeprefix("recognised "))))
+        elif kind == "maneuver":
+            self.s.executed.append((t, str(data.get("gesture") or text.removesuffix(" started"))))
+        elif kind == "command":
+            name, _, aside = text.partition(" (")
             cause = data.get("reason") or aside.rstrip(")")
             self.s.commands.append({"t_s": event["t"], "command": name, "cause": str(cause or "")})
 
@@ -204,9 +203,12 @@ class _Scanner:
 
 def scan(log: FlightRecords, series: bool = False) -> FlightScan:
     """Reads the log once; series: also the numbers the plots draw."""
-    scanner = _Scanner(log.config_or_default().maneuvers.held_gap_s, series)
+    scanner = _Scanner(series)
     handlers = {FRAME: scanner.frame, TICK: scanner.tick, EVENT: scanner.event}
     for kind, record in log.records():
         scanner.seen(record["t"])
         handlers[kind](record)
-    return scanner.finish()
+    s = scanner.finish()
+    if log.anchor is not None:
+        s.start_wall_ns = log.anchor.wall_ns_at(s.start_t)
+    return s

@@ -14,6 +14,16 @@ from typing import Any
 MONO_KEY, WALL_KEY = "anchor_monotonic_ns", "anchor_wall_ns"
 
 
+def local(wall_ns: int) -> dt.datetime:
+    """Unix epoch ns as the local time, with its offset."""
+    return dt.datetime.fromtimestamp(wall_ns / 1e9).astimezone()
+
+
+def time_of_day(wall_ns: int) -> str:
+    """Unix epoch ns as the local time of day, to the hundredth of a second."""
+    return local(wall_ns).strftime("%H:%M:%S.%f")[:-4]
+
+
 @dataclass(frozen=True)
 class WallAnchor:
     """One reading of both clocks: monotonic_ns and wall_ns were the same moment."""
@@ -44,7 +54,7 @@ class WallAnchor:
 
     def local(self, t: float) -> dt.datetime:
         """A monotonic time as local wall-clock time (what a person reads)."""
-        return dt.datetime.fromtimestamp(self.wall_ns_at(t) / 1e9).astimezone()
+        return local(self.wall_ns_at(t))
 
     def as_meta(self) -> dict[str, str]:
         """As strings (integer ns exceed what JSON readers keep exact as numbers)."""
