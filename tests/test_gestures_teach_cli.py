@@ -55,3 +55,16 @@ def test_teach_needs_a_registered_user(users, capsys) -> None:
     save_templates(Templates({"ada": np.zeros((1, 128)), "bo": np.zeros((1, 128))}), users)
     assert main(["gestures", "teach", "Wave", "--source", "../shared/data/gestures/up"]) == 2
     assert "--user NAME" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("name", "said"), [
+    ("Up", "'Up' is already a gesture of the table: choose another name"),
+    ("none", "a gesture needs a name other than 'none'"),
+    ("Wave!", "'Wave!' cannot be a gesture's name: use 1 to 32 letters, digits, '-' or '_', starting with a letter"),
+])
+def test_teach_checks_the_name_before_recording(users, capsys, name: str, said: str) -> None:
+    """The source does not exist: a check made after recording would fail on it instead."""
+    save_templates(Templates({"ada": np.zeros((1, 128))}), users)
+    assert main(["gestures", "teach", name, "--source", "no/such/recording", "--no-hud"]) == 2
+    [line] = capsys.readouterr().err.strip().splitlines()
+    assert said in line and "no/such/recording" not in line

@@ -9,9 +9,11 @@ import time
 from typing import TYPE_CHECKING
 
 from pose2drone.config import Config, load_config
+from pose2drone.commands.names import check_name
 from pose2drone.errors import UserError
 from pose2drone.gestures.taught import check_action
 from pose2drone.perception.identity.templates import Templates, load_templates, save_templates
+from pose2drone.wording import plural
 
 if TYPE_CHECKING:
     from pose2drone.hud.teach import TeachHud
@@ -32,8 +34,14 @@ def pick_user(templates: Templates, wanted: str) -> str:
 def run_teach(args: argparse.Namespace) -> int:
     from pose2drone.hud.teach import TeachHud
 
-    check_action(args.action)  # before any frame is recorded
+    from pose2drone.eval.gestures.teaching import check_gesture_name
+    from pose2drone.gestures.table import GestureTable
+
+    # The name and the action before any frame is recorded: a session is minutes of someone's time.
+    check_name(args.name, "gesture")
+    check_action(args.action)
     config = load_config(args.config)
+    check_gesture_name(args.name, GestureTable.load(config.gestures.extra_tables))
     templates = load_templates()
     user = pick_user(templates, args.user or config.identity.user)
     hud = None if args.no_hud else TeachHud(config.app, args.hud_host, args.hud_port)  # a busy port: before the models load
@@ -63,7 +71,7 @@ def teach_session(args: argparse.Namespace, config: Config, templates: Templates
         (everyday if phases is not None and phase == len(phases) - 1 else demo).append(seen)
     if args.everyday:
         everyday += [seen for _, seen in recorder.frames(args.everyday, None)]
-    print(f"{user} seen in {len(demo)} frame(s) of the pose, {len(everyday)} of everyday motion; training ...")
+    print(f"{user} seen in {plural(len(demo), 'frame')} of the pose, {len(everyday)} of everyday motion; training ...")
     start = time.perf_counter()
     others = [TaughtGesture.from_data(name, data) for name, data in templates.taught(user).items()]
     try:

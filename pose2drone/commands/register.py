@@ -9,9 +9,11 @@ from pathlib import Path
 import numpy as np
 
 from pose2drone.commands.arg_types import positive_float, positive_int
+from pose2drone.commands.names import check_name
 from pose2drone.commands.progress import progress, say
 from pose2drone.commands.sources import expected_frames, open_source
 from pose2drone.config import load_config
+from pose2drone.errors import UserError
 from pose2drone.perception.identity.face import FaceEmbedder
 from pose2drone.perception.identity.head_box import face_box
 from pose2drone.perception.identity.templates import load_templates, save_templates, templates_path
@@ -19,6 +21,7 @@ from pose2drone.perception.pose import PoseEstimator
 from pose2drone.types import Box, Frame, Skeleton
 from pose2drone.video.factory import SOURCE_HELP
 from pose2drone.video.source import SourceError
+from pose2drone.wording import plural
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -56,7 +59,12 @@ def _sources(args: argparse.Namespace) -> tuple[str, int, int]:
     return args.source, max(1, args.frames), max(1, args.every)
 
 
+class NotRegistered(UserError):
+    """A name that is not a registered user's: the user's mistake (exit 2), as `fly --user` has it."""
+
+
 def run_register(args: argparse.Namespace) -> int:
+    check_name(args.name, "user")  # before a frame is read
     config = load_config(args.config)
     if args.height_cm is not None and not 50 <= args.height_cm <= 250:
         print(f"pose2drone: --height-cm {args.height_cm:g} is not a person's height (50-250)", file=sys.stderr)
@@ -93,7 +101,7 @@ def run_register(args: argparse.Namespace) -> int:
         return 1
     templates = templates.with_user(args.name, np.array(embeddings), replace=args.replace, height_cm=args.height_cm)
     path = save_templates(templates)
-    print(f"registered {args.name}: {len(embeddings)} new template(s), "
+    print(f"registered {args.name}: {plural(len(embeddings), 'new template')}, "
           f"{len(templates.users[args.name])} in all, in {path}")
     return 0
 
@@ -105,15 +113,14 @@ def run_users(args: argparse.Namespace) -> int:
         print("  nobody registered: the largest person in view is followed (pose2drone register NAME)")
     for name, rows in templates.users.items():
         height = templates.heights_cm.get(name)
-        print(f"  {name}: {len(rows)} template(s)" + (f", {height:g} cm tall" if height else ""))
+        print(f"  {name}: {plural(len(rows), 'template')}" + (f", {height:g} cm tall" if height else ""))
     return 0
 
 
 def run_unregister(args: argparse.Namespace) -> int:
     templates = load_templates()
     if args.name not in templates.users:
-        print(f"pose2drone: {args.name} is not registered", file=sys.stderr)
-        return 1
+        raise NotRegistered(f"{args.name!r} is not registered: `pose2drone users` lists who is")
     save_templates(templates.without_user(args.name))
     print(f"unregistered {args.name}")
     return 0

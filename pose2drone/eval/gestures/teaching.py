@@ -23,6 +23,7 @@ from pose2drone.gestures.table import NO_GESTURE, GestureTable
 from pose2drone.gestures.taught import TaughtGesture, check_action, pose_view, view_allows
 from pose2drone.perception.view import ViewEstimator
 from pose2drone.types import Skeleton, View
+from pose2drone.wording import article, plural
 
 Seen = tuple[Skeleton, View]
 
@@ -143,6 +144,14 @@ def _augmented(rows: np.ndarray, view_rule: str, rng: np.random.Generator, sizes
     return np.vstack(copies)
 
 
+def check_gesture_name(name: str, table: GestureTable) -> None:
+    """TeachError for a name the table already has, or the name of no gesture: before recording."""
+    if not name.strip() or name.lower() == NO_GESTURE:
+        raise TeachError(f"a gesture needs a name other than {NO_GESTURE!r}")
+    if name in table.names:
+        raise TeachError(f"{name!r} is already a gesture of the table: choose another name")
+
+
 def teach(name: str, action: str, view_rule: str, demo: Sequence[Seen], everyday: Sequence[Seen],
           config: Config, table: GestureTable, seed: int = 0, sizes: TeachSizes = TeachSizes(),
           spec: TrainSpec = TrainSpec(), others: Sequence[TaughtGesture] = ()) -> TaughtGesture:
@@ -150,15 +159,13 @@ def teach(name: str, action: str, view_rule: str, demo: Sequence[Seen], everyday
     user's own motion from the same session; others: the gestures the user taught before.
     TeachError where it cannot be taught."""
     check_action(action)
-    if not name.strip() or name.lower() == NO_GESTURE:
-        raise TeachError(f"a gesture needs a name other than {NO_GESTURE!r}")
-    if name in table.names:
-        raise TeachError(f"{name!r} is already a gesture of the table: choose another name")
+    check_gesture_name(name, table)
     g = config.gestures
     demo = [(s, v) for s, v in demo if view_allows(view_rule, v)]
     positives = _rows(demo, g.joint_min_confidence)
     if len(positives) < sizes.min_frames:
-        raise TeachError(f"only {len(positives)} frames showed the pose with the upper body seen in a {view_rule} view "
+        raise TeachError(f"only {plural(len(positives), 'frame')} showed the pose with the upper body seen "
+                         f"in {'any' if view_rule == 'any' else article(view_rule)} view "
                          f"(need {sizes.min_frames}): hold it longer, facing the camera, arms in the picture")
     _rule_collision(name, demo, g, table, others, sizes)
     rng = np.random.default_rng(seed)
