@@ -242,3 +242,26 @@ def test_flying_never_imports_torch():
             "load_model, shipped_model_path; load_model(shipped_model_path('regression')); "
             "print(sorted(m for m in ('torch', 'matplotlib') if m in sys.modules))")
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip() == "[]"
+
+
+def test_eval_reports_every_distance_the_data_holds(tmp_path, capsys):
+    """The README's own collection runs 150-400 cm: 350 and 400 are no class, and are reported too."""
+    distances = [150.0, 200.0, 250.0, 300.0, 350.0, 400.0]
+    data = synthetic_dataset([cm for cm in distances for _ in range(12)], np.random.default_rng(5))
+    path = tmp_path / "rows.csv"
+    save_csv(data, path)
+    assert main(["distance", "eval", str(path), "--json"]) == 0
+    figures = json.loads(capsys.readouterr().out)
+    for result in (figures, figures["paper"], figures["baseline"]):
+        assert result["rows_per_distance"] == {f"{cm:g}": 12 for cm in distances}
+        assert set(result["mae_cm_per_distance"]) == {f"{cm:g}" for cm in distances}
+        assert result["off_class_rows"] == 24 and sum(result["rows_per_distance"].values()) == result["rows"] == 72
+        # The paper's classes stay a section of their own, of the classes present.
+        assert set(result["mae_cm_per_class"]) == {"150", "200", "250", "300"}
+    assert figures["mae_cm_per_distance"]["200"] == figures["mae_cm_per_class"]["200"]
+    assert main(["distance", "eval", str(path)]) == 0
+    text = capsys.readouterr().out
+    assert "the paper's classes" in text
+    assert "every distance in the data (72 rows, 24 at no class distance, 0 without an estimate)" in text
+    [row] = {line for line in text.splitlines() if line.strip().startswith("cm") and "350" in line}
+    assert row.split()[1:] == ["150", "200", "250", "300", "350", "400"]

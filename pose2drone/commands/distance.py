@@ -14,6 +14,7 @@ from pose2drone.config import Config, load_config
 from pose2drone.errors import UserError
 from pose2drone.perception.distance.model import METHODS
 from pose2drone.video.factory import SOURCE_HELP
+from pose2drone.wording import plural
 
 if TYPE_CHECKING:
     from pose2drone.eval.distance.dataset import Dataset, SyntheticSpec
@@ -131,7 +132,7 @@ def run_collect(args: argparse.Namespace) -> int:
             if args.frames and len(rows) >= args.frames:
                 break
     if not rows:
-        return _fail(f"no frame showed the user's head; nothing written ({skipped} frames skipped)")
+        return _fail(f"no frame showed the user's head; nothing written ({plural(skipped, 'frame')} skipped)")
     height = args.height_cm if args.height_cm else np.nan
     known = args.camera_height_m is not None
     ground = GroundView(np.full(len(rows), args.camera_height_m if known else np.nan),
@@ -139,7 +140,8 @@ def run_collect(args: argparse.Namespace) -> int:
     data = Dataset(np.array(rows), np.full(len(rows), args.cm), np.full(len(rows), height), ground,
                    ("collected",) * len(rows))
     save_csv(data, Path(args.out), append=True)
-    print(f"{len(rows)} rows at {args.cm:g} cm appended to {args.out} ({skipped} frames without the user)")
+    print(f"{plural(len(rows), 'row')} at {args.cm:g} cm appended to {args.out} "
+          f"({plural(skipped, 'frame')} without the user)")
     return 0
 
 
@@ -214,8 +216,8 @@ def run_eval(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(figures))
         return 0
-    print(f"{len(data)} rows; distances in cm; MSD = mean signed deviation (estimate - truth)")
-    print(f"{figures['altitude_rows']} rows fused with the camera's height above the ground")
+    print(f"{plural(len(data), 'row')}; distances in cm; MSD = mean signed deviation (estimate - truth)")
+    print(f"{plural(figures['altitude_rows'], 'row')} fused with the camera's height above the ground")
     for name, result in (("regression + camera height (default), user's height not known", figures),
                          ("regression + camera height, user's height known", figures["height_known"]),
                          ("regression alone, user's height not known", figures["no_altitude"]),

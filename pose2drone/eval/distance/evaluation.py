@@ -1,5 +1,7 @@
 """The paper's Table I (MAE and MSD per class and on average, cm) and its Fig. 6 (the head-box
-area W×H per class and view), drawn with OpenCV."""
+area W×H per class and view), drawn with OpenCV. Beside the paper's classes, every distance the
+data holds is reported on its own (a collection at 150-400 cm has rows at 350 and 400 cm that
+no class holds): no row is left out of the figures."""
 
 from __future__ import annotations
 
@@ -10,6 +12,7 @@ import numpy as np
 
 from pose2drone.eval.distance.dataset import BETWEEN_CLASSES_CM, CLASSES_CM, Dataset, DatasetError
 from pose2drone.perception.distance.features import HEAD_AREA, VIEW_COLUMNS
+from pose2drone.wording import plural
 
 
 def _errors(estimate_cm: np.ndarray, truth_cm: np.ndarray, at_cm: float) -> np.ndarray:
@@ -17,12 +20,18 @@ def _errors(estimate_cm: np.ndarray, truth_cm: np.ndarray, at_cm: float) -> np.n
 
 
 def table(estimate_cm: np.ndarray, truth_cm: np.ndarray) -> dict:
-    """MAE and MSD (mean signed deviation, estimate − truth) per class, their means over the
-    classes present, the same on distances between the classes, and how many rows got no
-    estimate (NaN). Rows of other distances count only in `no_estimate`."""
+    """MAE and MSD (mean signed deviation, estimate − truth) per class (the paper's section),
+    their means over the classes present, the same on distances between the classes, the same
+    for every distance present (`per_distance`, with its rows), and how many rows got no
+    estimate (NaN): every row is in per_distance and `rows`."""
     result: dict = {"mae_cm_per_class": {}, "msd_cm_per_class": {}, "mae_cm_between_classes": {},
-                    "msd_cm_between_classes": {}}
-    for group, distances in (("per_class", CLASSES_CM), ("between_classes", BETWEEN_CLASSES_CM)):
+                    "msd_cm_between_classes": {}, "mae_cm_per_distance": {}, "msd_cm_per_distance": {},
+                    "rows_per_distance": {}}
+    present = tuple(float(cm) for cm in np.unique(truth_cm[np.isfinite(truth_cm)]))
+    for cm in present:
+        result["rows_per_distance"][f"{cm:g}"] = int(np.isclose(truth_cm, cm).sum())
+    for group, distances in (("per_class", CLASSES_CM), ("between_classes", BETWEEN_CLASSES_CM),
+                             ("per_distance", present)):
         for cm in distances:
             errors = _errors(estimate_cm, truth_cm, cm)
             errors = errors[np.isfinite(errors)]
@@ -36,20 +45,33 @@ def table(estimate_cm: np.ndarray, truth_cm: np.ndarray) -> dict:
         result[f"{key}_between_classes_mean"] = round(float(np.mean(between)), 2) if between else None
     result["rows"] = int(len(truth_cm))
     result["no_estimate"] = int(np.isnan(estimate_cm).sum())
+    result["no_distance"] = int((~np.isfinite(truth_cm)).sum())  # rows without a true distance: none expected
+    result["off_class_rows"] = int(sum(n for cm, n in result["rows_per_distance"].items()
+                                       if not np.isclose(float(cm), CLASSES_CM).any()))
     return result
 
 
 def format_table(name: str, figures: dict) -> str:
+    """Two sections: the paper's classes (and the distances between them) with their means, then
+    every distance the data holds, each with its rows."""
     classes = list(figures["mae_cm_per_class"])
     between = list(figures["mae_cm_between_classes"])
     head = " ".join(f"{c:>7}" for c in classes + between)
-    lines = [f"{name}", f"  {'cm':>4} {head}    mean  between"]
+    lines = [f"{name}", f"  the paper's classes", f"  {'cm':>4} {head}    mean  between"]
     for key in ("mae_cm", "msd_cm"):
         values = [figures[f"{key}_per_class"][c] for c in classes] + [figures[f"{key}_between_classes"][c] for c in between]
         mean, mean_between = figures[key], figures[f"{key}_between_classes_mean"]
         lines.append(f"  {key[:3].upper():>4} " + " ".join(f"{v:7.2f}" for v in values)
                      + (f" {mean:7.2f}" if mean is not None else "       -")
                      + (f"  {mean_between:7.2f}" if mean_between is not None else ""))
+    distances = list(figures["rows_per_distance"])
+    lines += [f"  every distance in the data ({plural(figures['rows'], 'row')}, "
+              f"{figures['off_class_rows']} at no class distance, {figures['no_estimate']} without an estimate)",
+              f"  {'cm':>4} " + " ".join(f"{c:>7}" for c in distances),
+              f"  {'rows':>4} " + " ".join(f"{figures['rows_per_distance'][c]:7d}" for c in distances)]
+    for key in ("mae_cm", "msd_cm"):
+        values = [figures[f"{key}_per_distance"].get(c) for c in distances]
+        lines.append(f"  {key[:3].upper():>4} " + " ".join("      -" if v is None else f"{v:7.2f}" for v in values))
     return "\n".join(lines)
 
 
