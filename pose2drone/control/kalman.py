@@ -7,7 +7,6 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from filterpy.kalman import KalmanFilter
 
 
 class OutlierGate(NamedTuple):
@@ -32,6 +31,10 @@ class KinematicFilter:
         self._r = np.diag(np.asarray(measurement_noise, dtype=np.float64))
         self._gate = gate
         self._outliers = 0
+        # Here, not at the module's top: filterpy's package imports scipy.stats (a second of start-up
+        # for `pose2drone --help` and every command that never filters).
+        from filterpy.kalman import KalmanFilter
+
         self._kf = KalmanFilter(dim_x=self._k * self.n, dim_z=self.n)
         self._kf.H = np.zeros((self.n, self._k * self.n))
         self._kf.H[np.arange(self.n), self._k * np.arange(self.n)] = 1.0
