@@ -1,15 +1,21 @@
-"""The flight log's costs (issue 15):
-  flight_log_ms_per_frame: CPU time of writing one perceived frame with its camera image (JPEG
-      at the configured quality, 960×720 footage of the shared photos), its annotations and its
-      record, at the camera's 30 FPS (every thread: the JPEGs are encoded on the log's own);
+"""The flight log's costs (issues 15 and 22), at 960×720 and the camera's 30 FPS, over two scenes:
+`photos` (the shared gesture photos, each held 3 s while the view drifts 2 px a frame, as from a
+hovering drone) and `moving` (a synthetic scene of shapes and gradients sliding 3 px a frame):
+  flight_log_ms_per_frame: CPU time of writing one perceived frame with its camera image (H.264,
+      the default [app] log_video), its annotations and its record (every thread: the images
+      are encoded on the log's own); the larger of the two scenes, and each;
+  log_mb_per_min: the log's size per minute of flight, the larger of the two scenes, and each;
+      log_mb_per_min_jpeg_photos: the photos scene with [app] log_video = "jpeg", to compare;
   summary_s, summary_peak_rss_mb: `pose2drone log summary --json` (its own process) on a
-      30-minute synthetic flight log with images, written by the bench with the real writer:
+      30-minute synthetic flight log with video, written by the bench with the real writer:
       30 FPS frames (skeleton, user, distance), 50 Hz ticks, their plots, events;
-  log_mb, log_mb_per_min: that log's size.
-Targets: flight_log_ms_per_frame <= 5, summary_s <= 30, summary_peak_rss_mb <= 300.
+  long_log_mb: that log's size.
+Targets: flight_log_ms_per_frame <= 5, log_mb_per_min <= 15 (H.264), summary_s <= 30,
+summary_peak_rss_mb <= 300.
 
-The 30-minute log's images are one pre-encoded synthetic 960×720 JPEG (the JPEG encoder is what
-flight_log_ms_per_frame measures; writing 54 000 of them again would only slow the bench).
+The 30-minute log's video is two seconds of the moving scene encoded once and repeated (the
+encoder is what flight_log_ms_per_frame measures; encoding 54 000 frames again would only slow
+the bench; the summary never decodes the video).
 
     .venv/bin/python bench/log_tools.py [--minutes 30] [--json]
 """
@@ -25,6 +31,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import cv2
@@ -35,11 +42,11 @@ _BENCH = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _BENCH]
 sys.path.insert(0, str(_BENCH.parent))
 
-from pose2drone.flightlog import foxglove_messages  # noqa: E402
+from pose2drone.flightlog.h264 import H264Encoder  # noqa: E402
 from pose2drone.flightlog.writer import FlightLog  # noqa: E402
 from pose2drone.runtime.loop import ControlOutput  # noqa: E402
 from pose2drone.runtime.records import Distance, Event, FrameRecord, TickRecord  # noqa: E402
-from pose2drone.config import Config  # noqa: E402
+from pose2drone.config import Config, overlay  # noqa: E402
 from pose2drone.control.modes import Mode  # noqa: E402
 from pose2drone.control.safety import Action  # noqa: E402
 from pose2drone.types import Box, GestureEvent, IdentityState, Observation, Setpoint, Skeleton, Telemetry, User  # noqa: E402
@@ -77,55 +84,61 @@ def synthetic_image() -> np.ndarray:
 
 
 def write_long_log(path: Path, minutes: float) -> None:
-    config = Config()
-    picture = foxglove_messages.jpeg(synthetic_image(), config.app.log_image_quality)
-    encode = foxglove_messages.jpeg
-    foxglove_messages.jpeg = lambda image, quality: picture  # the same bytes every frame: see the docstring
-    try:
-        log = FlightLog(path, config, {"mode": "follow", "backend": "sim", "source": "synthetic"})
-        rng = np.random.default_rng(0)
-        stand_in = np.zeros((1, 1, 3), np.uint8)
-        t0, frames, ticks = 1000.0, int(minutes * 60 * FPS), int(minutes * 60 * CONTROL_HZ)
-        newest: Observation | None = None
-        f = 0
-        for i in range(ticks):
-            t = t0 + i / CONTROL_HZ
-            while f < frames and t0 + f / FPS <= t:
-                record = _frame(f, t0 + f / FPS, rng)
-                while log._images.full():  # faster than any camera: let the image thread keep up, drop none
-                    time.sleep(0.0005)
-                log.frame(record, stand_in)
-                newest = record.observation
-                f += 1
-            log.tick(_tick(i, t, newest))
-            if i % (CONTROL_HZ * 20) == 0:
-                log.event(Event(t, "warning", "a warning every 20 s", {"i": i}))
-            log.flush_if_due()
-        log.close()
-        assert log.images_dropped == 0, log.images_dropped
-    finally:
-        foxglove_messages.jpeg = encode
+    log = FlightLog(path, Config(), {"mode": "follow", "backend": "sim", "source": "synthetic"})
+    encoder = H264Encoder()
+    scene = moving_scene()
+    clip = [unit for i in range(2 * FPS) if (unit := encoder.encode(scene(i), 1000.0 + i / FPS))]
+    rng = np.random.default_rng(0)
+    t0, frames, ticks = 1000.0, int(minutes * 60 * FPS), int(minutes * 60 * CONTROL_HZ)
+    newest: Observation | None = None
+    f = 0
+    for i in range(ticks):
+        t = t0 + i / CONTROL_HZ
+        while f < frames and t0 + f / FPS <= t:
+            record = _frame(f, t0 + f / FPS, rng)
+            log.frame(record)
+            log.video(record.t, clip[f % len(clip)][0])
+            newest = record.observation
+            f += 1
+        log.tick(_tick(i, t, newest))
+        if i % (CONTROL_HZ * 20) == 0:
+            log.event(Event(t, "warning", "a warning every 20 s", {"i": i}))
+        log.flush_if_due()
+    log.close()
 
 
-def footage() -> list[np.ndarray]:
-    photos = sorted((DATA / "follow").glob("*.jpg"))[:10]
-    return [cv2.resize(cv2.imread(str(p)), (WIDTH, HEIGHT)) for p in photos]
+def photo_scene() -> Callable[[int], np.ndarray]:
+    """Frame i of the photos scene: each photo held 3 s, the view drifting 2 px a frame."""
+    photos = [cv2.resize(cv2.imread(str(p)), (WIDTH, HEIGHT)) for p in sorted((DATA / "follow").glob("*.jpg"))[:10]]
+    held = 3 * FPS
+    return lambda i: np.roll(photos[(i // held) % len(photos)], 2 * (i % held), axis=1)
 
 
-def writing_ms_per_frame(folder: Path, frames: int = 300) -> tuple[float, int]:
+def moving_scene() -> Callable[[int], np.ndarray]:
+    """Frame i of the moving scene: the synthetic image sliding 3 px right and 1 px down a frame."""
+    base = synthetic_image()
+    return lambda i: np.roll(base, (i, 3 * i), axis=(0, 1))
+
+
+def writing_costs(folder: Path, scene: Callable[[int], np.ndarray], config: Config,
+                  frames: int = 300) -> tuple[float, float, int]:
     """CPU milliseconds (every thread of the process: the caller's record and annotations, the
-    encoder's JPEG) per frame written at the camera's 30 FPS, and the images the log left out."""
-    images = footage()
-    log = FlightLog(folder / "frames.mcap", Config(), {"mode": "follow"})
+    encoder's) per frame written at the camera's 30 FPS, the log's MB per minute of flight, and
+    the images the log left out."""
+    images = [scene(i) for i in range(frames)]
+    path = folder / "frames.mcap"
+    log = FlightLog(path, config, {"mode": "follow"})
     rng = np.random.default_rng(0)
     records = [_frame(i, 1000.0 + i / FPS, rng) for i in range(frames)]
     cpu, start = time.process_time(), time.monotonic()
     for i, record in enumerate(records):
-        log.frame(record, images[i % len(images)])
+        log.frame(record, images[i])
         log.flush_if_due()
         time.sleep(max(0.0, start + (i + 1) / FPS - time.monotonic()))  # the camera's pace
     log.close()
-    return (time.process_time() - cpu) / frames * 1000.0, log.images_dropped
+    per_frame = (time.process_time() - cpu) / frames * 1000.0
+    mb_per_min = path.stat().st_size / 1e6 / (frames / FPS / 60.0)
+    return per_frame, mb_per_min, log.images_dropped
 
 
 def summary_cost(path: Path) -> tuple[float, float, dict]:
@@ -143,23 +156,31 @@ def main() -> None:
     parser.add_argument("--minutes", type=float, default=30.0, help="length of the synthetic flight")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
+    jpeg = overlay(Config(), {"app": {"log_video": "jpeg"}})
     with tempfile.TemporaryDirectory(prefix="log_tools_") as tmp:
         folder = Path(tmp)
-        per_frame, dropped = writing_ms_per_frame(folder)
         path = folder / "long.mcap"
         started = time.perf_counter()
         write_long_log(path, args.minutes)
         written_s = time.perf_counter() - started
+        # First, while this process is small: a forked child's peak RSS counts its parent's pages.
         summary_s, rss_mb, figures = summary_cost(path)
         size_mb = path.stat().st_size / 1e6
+        path.unlink()
+        scenes = {"photos": photo_scene(), "moving": moving_scene()}
+        costs = {name: writing_costs(folder, scene, Config()) for name, scene in scenes.items()}
+        _, jpeg_mb_per_min, _ = writing_costs(folder, scenes["photos"], jpeg, frames=90)
     out = {
-        "flight_log_ms_per_frame": round(per_frame, 2),
-        "flight_log_images_dropped": dropped,
+        "flight_log_ms_per_frame": round(max(c[0] for c in costs.values()), 2),
+        **{f"flight_log_ms_per_frame_{name}": round(c[0], 2) for name, c in costs.items()},
+        "log_mb_per_min": round(max(c[1] for c in costs.values()), 1),
+        **{f"log_mb_per_min_{name}": round(c[1], 1) for name, c in costs.items()},
+        "log_mb_per_min_jpeg_photos": round(jpeg_mb_per_min, 1),
+        "flight_log_images_dropped": sum(c[2] for c in costs.values()),
         "summary_s": round(summary_s, 2),
         "summary_peak_rss_mb": round(rss_mb, 1),
         "log_minutes": args.minutes,
-        "log_mb": round(size_mb, 1),
-        "log_mb_per_min": round(size_mb / args.minutes, 1),
+        "long_log_mb": round(size_mb, 1),
         "log_write_s": round(written_s, 1),
         "summary_frames": figures["frames"],
         "summary_ticks": figures["ticks"],
