@@ -13,23 +13,27 @@ from pose2drone.errors import UserError
 DESCRIPTION = "Fly a drone with arm gestures and face following, from its own camera."
 
 # Each module has register(subparsers); its parser sets `run` to a function(args) -> exit code.
-# By the subcommands each registers: a command line names one, and only its module is imported
-# (the others would pull in torch, OpenCV and the rest: seconds before anything happens).
+# By the subcommands each registers, with the line `pose2drone --help` lists for it: a command
+# line names one, and only its module is imported (the others would pull in NumPy, OpenCV, the
+# bridges and the rest); `--help` alone, or a word that is no command, imports none of them.
 COMMAND_MODULES = {
-    "pose2drone.commands.models": ("models",),
-    "pose2drone.commands.perceive": ("perceive",),
-    "pose2drone.commands.register": ("register", "users", "unregister"),
-    "pose2drone.commands.distance": ("distance",),
-    "pose2drone.commands.sitl_check": ("sitl-check",),
-    "pose2drone.commands.demo": ("demo",),
-    "pose2drone.commands.eval_gestures": ("eval",),
-    "pose2drone.commands.config_cmd": ("config",),
-    "pose2drone.commands.gestures": ("gestures",),
-    "pose2drone.commands.fly": ("fly",),
-    "pose2drone.commands.log": ("log",),
-    "pose2drone.commands.replay": ("replay",),
-    "pose2drone.commands.calibrate": ("calibrate",),
+    "pose2drone.commands.models": {"models": "fetch or inspect the pose models"},
+    "pose2drone.commands.perceive": {"perceive": "print the people, views and joints of each frame"},
+    "pose2drone.commands.register": {"register": "register a user's face (several templates) for following",
+                                     "users": "list the registered users",
+                                     "unregister": "remove a registered user"},
+    "pose2drone.commands.distance": {"distance": "collect, train and evaluate the distance estimator"},
+    "pose2drone.commands.sitl_check": {"sitl-check": "smoke-fly a PX4 / ArduPilot SITL vehicle"},
+    "pose2drone.commands.demo": {"demo": "fly the scripted demo in the simulator and write a report"},
+    "pose2drone.commands.eval_gestures": {"eval": "evaluations that print figures (--json for one JSON object)"},
+    "pose2drone.commands.config_cmd": {"config": "inspect the configuration"},
+    "pose2drone.commands.gestures": {"gestures": "list the gestures: arms, view, action and the table of each"},
+    "pose2drone.commands.fly": {"fly": "fly with gestures and face following, with a web HUD and a flight log"},
+    "pose2drone.commands.log": {"log": "summarise or plot a flight log (.mcap)"},
+    "pose2drone.commands.replay": {"replay": "re-run a flight log's controller and compare its setpoints exactly"},
+    "pose2drone.commands.calibrate": {"calibrate": "measure the Tello's speeds in flight and write them to the config"},
 }
+HELP = {name: line for commands in COMMAND_MODULES.values() for name, line in commands.items()}
 # The main parser's options that take a value (so that value is not taken for the command).
 VALUE_OPTIONS = ("--config",)
 
@@ -73,17 +77,37 @@ def _named_command(argv: list[str]) -> str | None:
     return None
 
 
+class _Listed:
+    """The subparsers as a command module sees them: a command it adds gets its line in
+    `pose2drone --help` from COMMAND_MODULES."""
+
+    def __init__(self, subparsers: argparse._SubParsersAction) -> None:
+        self._subparsers = subparsers
+
+    def add_parser(self, name: str, **kwargs: object) -> argparse.ArgumentParser:
+        kwargs.setdefault("help", HELP[name])
+        return self._subparsers.add_parser(name, **kwargs)  # type: ignore[arg-type]
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self._subparsers, name)
+
+
 def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
-    """The parser for this command line: only the named command's module, else (help, a typo,
-    argv None) every command."""
+    """The parser for this command line: only the named command's module; for help or a word
+    that names no command, the list of commands alone (no module imported); argv None: every
+    command's module."""
     parser = _Parser(prog="pose2drone", description=DESCRIPTION)
     _add_common(parser, None)
     parser.set_defaults(debug=False, verbose=False)
     subparsers = parser.add_subparsers(dest="command", required=True)
     named = None if argv is None else _named_command(argv)
-    modules = [m for m, commands in COMMAND_MODULES.items() if named in commands] or list(COMMAND_MODULES)
-    for name in modules:
-        importlib.import_module(name).register(subparsers)
+    modules = [m for m, commands in COMMAND_MODULES.items() if named in commands]
+    if argv is not None and not modules:
+        for name, line in HELP.items():
+            subparsers.add_parser(name, help=line, add_help=False)
+        return parser
+    for name in modules or COMMAND_MODULES:
+        importlib.import_module(name).register(_Listed(subparsers))
     for child in _subcommands(parser):
         _add_common(child, argparse.SUPPRESS)
     return parser

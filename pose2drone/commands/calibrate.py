@@ -33,8 +33,7 @@ _HEADER = re.compile(r"^\s*\[\s*([^\[\]]+?)\s*\]\s*(#.*)?$")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("calibrate", help="measure the Tello's speeds in flight and write them to the config",
-                                   description=__doc__)  # fmt: skip
+    parser = subparsers.add_parser("calibrate", description=__doc__)  # fmt: skip
     parser.add_argument("--backend", choices=("tello",), required=True, help="the vehicle (only the Tello needs it)")
     parser.add_argument("--connect", help="the Tello's HOST[:PORT] (default: tello.host)")
     parser.add_argument("--sticks", help="comma-separated rc steps, e.g. 15,-15,25,-25 (default)")

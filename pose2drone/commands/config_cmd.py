@@ -21,7 +21,7 @@ _ASSIGNMENT = re.compile(r"^\s*([A-Za-z0-9_\-.\"' ]+?)\s*=")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("config", help="inspect the configuration")
+    parser = subparsers.add_parser("config")
     actions = parser.add_subparsers(dest="config_action", required=True)
     show = actions.add_parser("show", help="print the defaults overlaid with --config, and where each value came from")
     show.add_argument("--json", action="store_true",

@@ -17,7 +17,7 @@ from pose2drone.config import Config, load_config
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("demo", help="fly the scripted demo in the simulator and write a report")
+    parser = subparsers.add_parser("demo")
     parser.add_argument("--json", action="store_true", help="print the figures as one JSON object")
     parser.add_argument("--out", default="out/demo", help="report folder (default: out/demo)")
     parser.add_argument("--fps", type=positive_float, help="perception frame rate (default: sim.perception_fps)")

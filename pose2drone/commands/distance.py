@@ -27,7 +27,7 @@ DEFAULT_ROWS = {"regression": 60000, "paper": 10000}
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("distance", help="collect, train and evaluate the distance estimator")
+    parser = subparsers.add_parser("distance")
     actions = parser.add_subparsers(dest="distance_action", required=True)
 
     collect = actions.add_parser("collect", help="record feature rows of the user standing at a known distance")

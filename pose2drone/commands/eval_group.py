@@ -9,6 +9,6 @@ def eval_subparsers(subparsers: argparse._SubParsersAction) -> argparse._SubPars
     """The `eval` parser's subcommands, creating `eval` on first use."""
     parser = subparsers.choices.get("eval")
     if parser is None:
-        parser = subparsers.add_parser("eval", help="evaluations that print figures (--json for one JSON object)")
+        parser = subparsers.add_parser("eval")
         parser.set_defaults(eval_actions=parser.add_subparsers(dest="evaluation", required=True))
     return parser.get_default("eval_actions")

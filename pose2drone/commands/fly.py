@@ -24,7 +24,7 @@ if TYPE_CHECKING:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("fly", help="fly with gestures and face following, with a web HUD and a flight log")
+    parser = subparsers.add_parser("fly")
     parser.add_argument("--backend", choices=BACKENDS, required=True, help="the vehicle")
     parser.add_argument("--source", required=True, help=SOURCE_HELP)
     parser.add_argument("--connect", help="the Tello's HOST[:PORT], or a MAVLink connection string "

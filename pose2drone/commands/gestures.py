@@ -17,7 +17,7 @@ COLUMNS = ("name", "right_arm", "left_arm", "view", "action", "table")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("gestures", help="list the gestures: arms, view, action and the table of each")
+    parser = subparsers.add_parser("gestures")
     parser.add_argument("--json", action="store_true", help="print one JSON object: {\"gestures\": [...]}")
     parser.set_defaults(run=run)
     verbs = parser.add_subparsers(title="teaching", metavar="{teach,forget}")

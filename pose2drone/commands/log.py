@@ -10,7 +10,7 @@ from pathlib import Path
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("log", help="summarise or plot a flight log (.mcap)")
+    parser = subparsers.add_parser("log")
     actions = parser.add_subparsers(dest="log_action", required=True)
 
     summary = actions.add_parser("summary", help="the flight's figures: duration, tracking, gestures, battery, ...")

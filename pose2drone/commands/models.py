@@ -9,7 +9,7 @@ from pose2drone.perception.models import FETCH_COMMAND, ModelError, fetch_models
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("models", help="fetch or inspect the pose models")
+    parser = subparsers.add_parser("models")
     actions = parser.add_subparsers(dest="models_action", required=True)
     fetch = actions.add_parser("fetch", help="download the mediapipe wheel with pip and cache its pose models")
     fetch.add_argument("--force", action="store_true", help="fetch even when the cache is valid")

@@ -25,7 +25,7 @@ from pose2drone.video.source import FrameSource
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("perceive", help="print the people, views and joints of each frame")
+    parser = subparsers.add_parser("perceive")
     parser.add_argument("source", help=SOURCE_HELP)
     parser.add_argument("--json", action="store_true", help="one JSON object per frame (JSON Lines)")
     parser.add_argument("--annotate", metavar="OUT", help="write each frame with skeletons drawn into OUT")

@@ -25,7 +25,7 @@ from pose2drone.wording import plural
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("register", help="register a user's face (several templates) for following")
+    parser = subparsers.add_parser("register")
     parser.add_argument("name", help="the user's name")
     given = parser.add_mutually_exclusive_group(required=True)
     given.add_argument("--images", metavar="PATH", help="a photo or a folder of photos of the user")
@@ -36,10 +36,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--height-cm", type=positive_float, help="the user's height: sharpens the distance estimate")
     parser.set_defaults(run=run_register)
 
-    users = subparsers.add_parser("users", help="list the registered users")
+    users = subparsers.add_parser("users")
     users.set_defaults(run=run_users)
 
-    unregister = subparsers.add_parser("unregister", help="remove a registered user")
+    unregister = subparsers.add_parser("unregister")
     unregister.add_argument("name")
     unregister.set_defaults(run=run_unregister)
 

@@ -10,7 +10,7 @@ import json
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("replay", help="re-run a flight log's controller and compare its setpoints exactly")
+    parser = subparsers.add_parser("replay")
     parser.add_argument("file", help="the flight log (.mcap)")
     parser.add_argument("--json", action="store_true", help="print one JSON object: ticks, mismatches, first_mismatch")
     parser.set_defaults(run=run)

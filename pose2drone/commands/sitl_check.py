@@ -37,7 +37,7 @@ class StepResult:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("sitl-check", help="smoke-fly a PX4 / ArduPilot SITL vehicle", description=__doc__)
+    parser = subparsers.add_parser("sitl-check", description=__doc__)
     parser.add_argument("--backend", choices=sorted(DEFAULT_CONNECT), required=True)
     parser.add_argument("--connect", help="MAVLink connection string (default: 14540 for PX4, 14550 for ArduPilot)")
     parser.add_argument("--height", type=float, default=1.5, help="take-off height, m")
