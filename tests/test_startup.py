@@ -1,7 +1,7 @@
 """Start-up: `pose2drone --help` lists the commands without importing any of their modules (they
-pull in NumPy, OpenCV and the bridges: most of a second), and importing the flight does not
-import SciPy (filterpy's package imports scipy.stats). Judged by what is imported, not by a
-clock; bench/startup.py measures the seconds."""
+pull in NumPy, OpenCV and the bridges: most of a second), and importing the flight imports
+neither SciPy (filterpy's package imports scipy.stats) nor pymavlink (only a MAVLink vehicle
+needs it). Judged by what is imported, not by a clock; bench/startup.py measures the seconds."""
 
 from __future__ import annotations
 
@@ -31,5 +31,6 @@ def test_a_named_command_imports_its_module_alone() -> None:
     assert {m for m in modules if m.startswith("pose2drone.commands.")} == {"pose2drone.commands.log"}
 
 
-def test_importing_the_flight_does_not_import_scipy() -> None:
-    assert "scipy" not in _imported_after("import pose2drone.flight.flight")
+def test_importing_the_flight_imports_neither_scipy_nor_pymavlink() -> None:
+    modules = {m.split(".")[0] for m in _imported_after("import pose2drone.flight.flight")}
+    assert not {"scipy", "pymavlink"} & modules

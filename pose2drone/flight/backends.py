@@ -1,34 +1,23 @@
 """The vehicle behind `fly --backend`: the Tello bridge or the MAVLink bridge (PX4 or ArduPilot).
 The simulated drone (`--backend sim`, pose2drone/sim/wall_clock.py) is not made here: the app
-never imports the simulator, the fly command hands it in."""
+never imports the simulator, the fly command hands it in.
+
+Each bridge is imported when it is made: the MAVLink one pulls in pymavlink (a tenth of a second
+of every start, of a Tello's flight too)."""
 
 from __future__ import annotations
 
 import dataclasses
 
-from bridges.base import Backend, ConnectFailed
-from bridges.mavlink import MavlinkBackend
-from bridges.mavlink_protocol import Autopilot
-from bridges.tello_udp import TelloBackend
+from typing import TYPE_CHECKING
+
 from pose2drone.config import Config, ConfigError
+
+if TYPE_CHECKING:
+    from bridges.base import Backend
 
 SIMULATOR = "sim"
 BACKENDS = ("tello", "px4", "ardupilot", SIMULATOR)
-
-
-class CheckedAutopilot(MavlinkBackend):
-    """The MAVLink bridge that refuses a vehicle of another autopilot than the one named."""
-
-    def __init__(self, config: Config, expected: Autopilot) -> None:
-        super().__init__(config.mavlink)
-        self._expected = expected
-
-    def connect(self) -> None:
-        super().connect()
-        if self.autopilot is not self._expected:
-            found = self.autopilot.value if self.autopilot else "none"
-            self.close()
-            raise ConnectFailed(f"--backend {self._expected.value} but the vehicle's autopilot is {found}")
 
 
 def _tello_address(config: Config, connect: str) -> Config:
@@ -47,9 +36,14 @@ def make_backend(kind: str, config: Config, connect: str | None = None) -> Backe
     if kind == SIMULATOR:
         raise ConfigError("--backend sim: the simulated vehicle comes from the fly command (pose2drone.sim.wall_clock)")
     if kind == "tello":
+        from bridges.tello_udp import TelloBackend
+
         return TelloBackend((_tello_address(config, connect) if connect else config).tello)
     if kind in ("px4", "ardupilot"):
         if connect:
             config = dataclasses.replace(config, mavlink=dataclasses.replace(config.mavlink, connect=connect))
+        from bridges.mavlink_protocol import Autopilot
+        from pose2drone.flight.checked_autopilot import CheckedAutopilot
+
         return CheckedAutopilot(config, Autopilot(kind))
     raise ConfigError(f"unknown backend {kind!r}: expected one of {', '.join(BACKENDS)}")
