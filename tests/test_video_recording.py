@@ -1,5 +1,7 @@
 """The flight's video: V starts an MP4 of the camera at full resolution, V stops it; Ctrl-C (or a
-fault) ends it cleanly; a process killed mid-recording still leaves a playable file."""
+fault) ends it cleanly; a process killed mid-recording still leaves a playable file. Where the
+flight has the camera as H.264 already (the log's encoder, the Tello's stream), the MP4 holds
+those very access units, from the first keyframe: the camera is encoded once."""
 
 from __future__ import annotations
 
@@ -10,9 +12,13 @@ import time
 from pathlib import Path
 
 import av
+from mcap.reader import make_reader
 
 from app_support import photo_folder
+from conftest import DATA
 from pose2drone.flight.flight import Flight, FlightOptions
+from pose2drone.flight.video_recorder import QUEUE_FRAMES, VideoRecorder
+from pose2drone.flightlog.protobuf_messages import decoder
 from pose2drone.flightlog.reader import read_log
 from pose2drone.config import load_config
 from pose2drone.control.modes import Mode
@@ -35,6 +41,35 @@ def decoded_frames(path: Path) -> tuple[int, int, int]:
     with av.open(str(path)) as container:
         stream = container.streams.video[0]
         return stream.width, stream.height, sum(1 for _ in container.decode(stream))
+
+
+def nal_payloads(annex_b: bytes) -> list[bytes]:
+    """The NAL units of an Annex B access unit, without their start codes."""
+    parts = annex_b.split(b"\x00\x00\x01")
+    return [part.removesuffix(b"\x00") for part in parts[1:]]  # a 4-byte start code leaves a zero behind
+
+
+def mp4_units(path: Path) -> list[bytes]:
+    """The MP4's packets as Annex B (its NAL units are length-prefixed, 4 bytes each)."""
+    units = []
+    with av.open(str(path)) as container:
+        for packet in container.demux(video=0):
+            data, nals = bytes(packet), []
+            while data:
+                size = int.from_bytes(data[:4], "big")
+                nals.append(data[4:4 + size])
+                data = data[4 + size:]
+            if nals:
+                units.append(b"".join(b"\x00\x00\x00\x01" + nal for nal in nals))
+    return units
+
+
+def logged_units(path: Path) -> list[bytes]:
+    """The log's /camera/video access units, in order."""
+    with path.open("rb") as stream:
+        messages = list(make_reader(stream).iter_messages(topics=["/camera/video"], log_time_order=False))
+    decode = decoder(messages[0][0].name, messages[0][0].data)
+    return [decode(message.data).data for _, _, message in messages]
 
 
 def test_v_starts_and_stops_a_video_and_ctrl_c_finishes_the_one_running(tmp_path, nobody_registered) -> None:
@@ -73,7 +108,32 @@ def test_v_starts_and_stops_a_video_and_ctrl_c_finishes_the_one_running(tmp_path
         # About every frame perceived while it ran (the first after V, up to the last before the second V).
         perceived = sum(1 for f in log.frames if start["t"] <= f["done_t"] <= stop["t"])
         assert abs(n - perceived) <= 3, (n, perceived)
+        # Not encoded again: the MP4's pictures are a run of the log's own access units.
+        recorded, logged = [nal_payloads(u) for u in mp4_units(path)], [nal_payloads(u) for u in logged_units(log.path)]
+        first = logged.index(recorded[0])
+        assert logged[first:first + len(recorded)] == recorded
     assert log.ticks[-1]["record"] is False and any(t["record"] for t in log.ticks)
+
+
+def test_a_recording_fed_the_tellos_stream_holds_its_units_from_the_first_keyframe(tmp_path) -> None:
+    """The Tello's recorded stream (shared/data/tello): SPS, PPS and IDR every 30 pictures."""
+    stream = (DATA / "tello" / "video_960x720.h264").read_bytes()
+    parser = av.CodecContext.create("h264", "r")
+    units = [bytes(p) for p in parser.parse(stream)] + [bytes(p) for p in parser.parse(b"")]
+    keyframes = [i for i, unit in enumerate(units) if b"\x00\x00\x01\x65" in unit]
+    start = keyframes[1] - (QUEUE_FRAMES - 2)  # a few units a player could not start at, then a keyframe
+    recorder = VideoRecorder(tmp_path)
+    recorder.start(0.0)
+    for i, unit in enumerate(units[start:keyframes[1] + 1]):
+        recorder.offer_unit(i / 30, unit)
+    for i, unit in enumerate(units[keyframes[1] + 1:], start=keyframes[1] + 1 - start):
+        wait_until(lambda: recorder.frames == i - (keyframes[1] - start), "the writer to take each unit")
+        recorder.offer_unit(i / 30, unit)
+    recording = recorder.stop().wait(WAIT_S)
+    assert recording.failure is None and recording.dropped == 0
+    assert recording.frames == len(units) - keyframes[1]
+    assert [nal_payloads(u) for u in mp4_units(recording.path)] == [nal_payloads(u) for u in units[keyframes[1]:]]
+    assert decoded_frames(recording.path) == (960, 720, len(units) - keyframes[1])
 
 
 CHILD = """

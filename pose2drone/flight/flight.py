@@ -187,9 +187,11 @@ class Flight:
         # The folder and its log come last: a flight that cannot even start leaves nothing behind.
         made_folder = not self.out_dir.exists()
         self.out_dir.mkdir(parents=True, exist_ok=True)
-        self.log = FlightLog(self.out_dir / "flight.mcap", config, self._meta())
+        self.log = FlightLog(self.out_dir / "flight.mcap", config, self._meta(), video_tap=self.recorder.offer_unit)
         # A source that receives H.264 (the Tello) gives the log its stream as is: no re-encoding.
         self._source_video = self.source.pass_video(self.log.video)
+        # The V-key video muxes the log's H.264 where the log has every frame so; else it encodes images.
+        self._record_units = self._source_video or self.log.encodes_every_frame
         try:
             if options.hud:
                 self._bind_hud()  # here, before run() connects: a busy port must not strand a connected vehicle
@@ -229,7 +231,8 @@ class Flight:
 
     def _on_perceived(self, frame: Frame, record: FrameRecord) -> None:
         self.log.frame(record, None if self._source_video else frame.image)
-        self.recorder.offer(frame.image, frame.t)
+        if not self._record_units:
+            self.recorder.offer(frame.image, frame.t)
         self._frame_times.append(record.done_t)
         if record.gesture is not None:
             self.log.event(Event(record.t, "gesture", f"recognised {record.gesture}", {"name": record.gesture}))
@@ -428,6 +431,7 @@ class Flight:
         self._was_in_air = telemetry.in_air
         if out.record and not self.recorder.recording:
             path = self.recorder.start(now)
+            self.log.request_keyframe()  # the video starts at a keyframe: the next picture, not in keyframe_s
             self.log.event(Event(now, "recording", f"started {path}", {"path": str(path)}))
         elif out.record or (landed and self.recorder.recording):
             self._stop_recording("V or Video" if out.record else "landed")

@@ -1,8 +1,13 @@
 """The flight's video (the `record` action: the Video gesture or the V key): an MP4 of the camera
 at full resolution, written with PyAV on a thread of its own so neither perception nor the
-control loop waits for the encoder.
+control loop waits for it.
 
-The MP4 is fragmented (an empty moov first, then a fragment per keyframe, one a second): a file
+Where the flight already has the camera as H.264 (the Tello's own stream, or the flight log's
+encoder), the recorder is handed those access units (offer_unit) and muxes them as they are,
+from the first that a decoder can start at: the camera is encoded once, not twice. Otherwise
+(a JPEG log) it encodes the images it is offered (offer) with libx264.
+
+The MP4 is fragmented (the moov with the first fragment, then a fragment per keyframe): a file
 cut short by a crash plays up to its last whole fragment. stop() (on land, fault, Ctrl-C, or a
 crash the app survives) finishes the file cleanly, on the encoder's thread: the control loop never waits for it."""
 
@@ -17,6 +22,8 @@ from pathlib import Path
 
 import av
 import numpy as np
+
+from pose2drone.video.h264_units import NAL_IDR, nal_types, starts_stream
 
 log = logging.getLogger(__name__)
 
@@ -35,7 +42,8 @@ class Recording:
         self.frames = 0  # encoded into the file
         self.dropped = 0  # offered while the encoder was QUEUE_FRAMES behind
         self.failure: str | None = None
-        self.queue: queue.Queue[tuple[np.ndarray, float] | None] = queue.Queue(QUEUE_FRAMES)
+        # An image to encode, or an access unit to mux as it is; with its capture time.
+        self.queue: queue.Queue[tuple[np.ndarray | bytes, float] | None] = queue.Queue(QUEUE_FRAMES)
         self.thread: threading.Thread | None = None
 
     def wait(self, timeout: float | None = None) -> Recording:
@@ -84,11 +92,20 @@ class VideoRecorder:
 
     def offer(self, image: np.ndarray, t: float) -> None:
         """A camera frame (BGR) captured at monotonic time t; dropped if the encoder is behind."""
+        self._put(image, t)
+
+    def offer_unit(self, t: float, unit: bytes) -> None:
+        """An H.264 access unit (Annex B) of the camera at monotonic time t, muxed as it is;
+        dropped if the writer is behind. A recording is fed units or images, never both. (t
+        first: the form of the log's and the Tello source's video sinks.)"""
+        self._put(unit, t)
+
+    def _put(self, item: np.ndarray | bytes, t: float) -> None:
         recording = self._current
         if recording is None:
             return
         try:
-            recording.queue.put_nowait((image, t))
+            recording.queue.put_nowait((item, t))
         except queue.Full:
             recording.dropped += 1
 
@@ -105,23 +122,30 @@ class VideoRecorder:
         container = None
         frames = recording.queue
         try:
+            # delay_moov: the header waits for the first fragment, where muxed units bring their SPS and PPS.
             container = av.open(str(recording.path), "w",
-                                options={"movflags": "frag_keyframe+empty_moov+default_base_moof",
+                                options={"movflags": "frag_keyframe+empty_moov+delay_moov+default_base_moof",
                                          "flush_packets": "1"})  # each fragment on disk whole
             stream = None
             first_t: float | None = None
             last_pts = -1
             while (item := frames.get()) is not _END:
-                image, t = item
+                payload, t = item
                 if stream is None:
-                    stream = self._stream(container, image)
+                    if isinstance(payload, bytes) and not starts_stream(payload):
+                        continue  # nothing a player could show before the first keyframe
+                    stream = self._stream(container, payload)
                     first_t = t
                 pts = max(last_pts + 1, round((t - first_t) / TIME_BASE))  # type: ignore[operator]
-                frame = av.VideoFrame.from_ndarray(image[:stream.height, :stream.width], format="bgr24")
-                frame.pts, frame.time_base, last_pts = pts, TIME_BASE, pts
-                container.mux(stream.encode(frame))
+                last_pts = pts
+                if isinstance(payload, bytes):
+                    container.mux(_packet(stream, payload, pts))
+                else:
+                    frame = av.VideoFrame.from_ndarray(payload[:stream.height, :stream.width], format="bgr24")
+                    frame.pts, frame.time_base = pts, TIME_BASE
+                    container.mux(stream.encode(frame))
                 recording.frames += 1
-            if stream is not None:
+            if stream is not None and stream.codec_context is not None:
                 container.mux(stream.encode(None))
         except (av.FFmpegError, OSError, ValueError) as exc:
             recording.failure = f"{type(exc).__name__}: {exc}"
@@ -135,8 +159,13 @@ class VideoRecorder:
                 except (av.FFmpegError, OSError):
                     pass
 
-    def _stream(self, container: av.container.OutputContainer, image: np.ndarray) -> av.VideoStream:
-        height, width = image.shape[:2]
+    def _stream(self, container: av.container.OutputContainer, first: np.ndarray | bytes) -> av.VideoStream:
+        if isinstance(first, bytes):  # units as they are: no encoder, the size read from the keyframe
+            width, height = _picture_size(first)
+            stream = container.add_mux_stream("h264", width=width, height=height)
+            stream.time_base = TIME_BASE
+            return stream
+        height, width = first.shape[:2]
         stream = container.add_stream("libx264", rate=round(self._fps),
                                       options={"preset": "ultrafast", "crf": str(self._crf), "tune": "zerolatency",
                                                "g": str(max(1, round(self._fps)))})
@@ -144,6 +173,24 @@ class VideoRecorder:
         stream.pix_fmt = "yuv420p"
         stream.time_base = TIME_BASE
         return stream
+
+
+def _packet(stream: av.VideoStream, unit: bytes, pts: int) -> av.Packet:
+    packet = av.Packet(unit)
+    packet.stream = stream
+    packet.pts = packet.dts = pts  # no B-frames (zerolatency; the Tello's baseline): decode order is display order
+    packet.time_base = TIME_BASE
+    packet.is_keyframe = NAL_IDR in nal_types(unit)
+    return packet
+
+
+def _picture_size(keyframe: bytes) -> tuple[int, int]:
+    """(width, height) of a keyframe's picture, decoded once (the MP4's header needs them)."""
+    codec = av.CodecContext.create("h264", "r")
+    pictures = codec.decode(av.Packet(keyframe)) + codec.decode(None)
+    if not pictures:
+        raise ValueError("the first keyframe does not decode")
+    return pictures[0].width, pictures[0].height
 
 
 def elapsed_s(recorder: VideoRecorder, now: float | None = None) -> float | None:

@@ -36,6 +36,11 @@ class H264Encoder:
         self._first_t = 0.0
         self._last_key_t: float | None = None
         self._last_pts = -1
+        self._key_wanted = False
+
+    def request_keyframe(self) -> None:
+        """The next frame is a keyframe (a recording that starts now need not wait keyframe_s)."""
+        self._key_wanted = True
 
     def encode(self, image: np.ndarray, t: float) -> tuple[bytes, bool] | None:
         """The access unit (Annex B) and whether it is a keyframe, for the image captured at t."""
@@ -48,8 +53,9 @@ class H264Encoder:
         # Monotonic pts, even for two frames within one millisecond.
         frame.pts = self._last_pts = max(self._last_pts + 1, round((t - self._first_t) / TIME_BASE))
         frame.time_base = TIME_BASE
-        key = self._last_key_t is None or t - self._last_key_t >= self._keyframe_s
+        key = self._key_wanted or self._last_key_t is None or t - self._last_key_t >= self._keyframe_s
         if key:
+            self._key_wanted = False
             frame.pict_type = av.video.frame.PictureType.I
             self._last_key_t = t
         try:

@@ -135,10 +135,13 @@ class FlightLog:
     and events. Creating the file raises OSError where it cannot be created; nothing after does.
     `context`: the SDK context its channels log to (a live server may join it). meta: what the
     flight is (backend, vehicle, user, source, mode), into /config and the file's metadata.
-    anchor: the clocks' link (a test's fixed one; by default read now)."""
+    anchor: the clocks' link (a test's fixed one; by default read now). video_tap(t, unit): handed
+    every H.264 access unit the log stores, on the thread that stores it (the V-key recording)."""
 
-    def __init__(self, path: Path, config: Config, meta: dict[str, str], anchor: WallAnchor | None = None) -> None:
+    def __init__(self, path: Path, config: Config, meta: dict[str, str], anchor: WallAnchor | None = None,
+                 video_tap: Callable[[float, bytes], None] | None = None) -> None:
         self.path = Path(path)
+        self._video_tap = video_tap
         app = config.app
         self.anchor = anchor or WallAnchor.now()
         self._flush_s = app.log_flush_s
@@ -224,6 +227,18 @@ class FlightLog:
         """One H.264 access unit (Annex B) of the camera at monotonic time t, stored as given."""
         with self._lock:
             self._guarded(self._add, self._video, t, fm.compressed_video(self.anchor.wall_ns_at(t), access_unit))
+        if self._video_tap is not None:
+            self._video_tap(t, access_unit)
+
+    @property
+    def encodes_every_frame(self) -> bool:
+        """True when every image frame() is given goes into the video as H.264 (the log's encoder)."""
+        return self._h264 is not None and self._image_every == 1
+
+    def request_keyframe(self) -> None:
+        """The log's encoder makes its next picture a keyframe (none where it does not encode)."""
+        if self._h264 is not None:
+            self._h264.request_keyframe()
 
     def tick(self, record: TickRecord) -> None:
         payload = record.to_json()
