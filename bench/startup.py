@@ -4,7 +4,9 @@ beside it its CPU time (user + system), which a busy machine does not inflate.
 
 `--help` lists the commands without importing their modules (pose2drone/cli.py), so it measures
 the interpreter and the parser; `import pose2drone.flight.flight` is what `pose2drone fly` loads
-before it flies. Targets (issue 22): help_s ≤ 0.3 s, import_flight_s ≤ 0.8 s. `--json` prints
+before it flies. The project's bytecode is compiled first, as an installed package's is (pip
+compiles at install): with PYTHONDONTWRITEBYTECODE set, as on this machine, every run would
+otherwise compile the sources again, a third of a second of CPU. Targets (issue 22): help_s ≤ 0.3 s, import_flight_s ≤ 0.8 s. `--json` prints
 one JSON object: help_s, help_cpu_s, import_flight_s, import_flight_cpu_s, runs.
 
     .venv/bin/python bench/startup.py [--runs 5] [--json]
@@ -21,6 +23,7 @@ import sys
 import time
 from pathlib import Path
 
+ROOT = Path(__file__).resolve().parents[1]
 # The console script of this venv, beside its interpreter.
 ENTRY_POINT = Path(sys.executable).with_name("pose2drone")
 COMMANDS = {
@@ -48,6 +51,8 @@ def main() -> None:
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     runs = max(1, args.runs)
+    subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "pose2drone"), str(ROOT / "bridges")],
+                   check=True)
     figures: dict[str, float | int] = {}
     for name, command in COMMANDS.items():
         walls, cpus = zip(*(timed(command) for _ in range(runs)))
