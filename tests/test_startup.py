@@ -1,7 +1,8 @@
 """Start-up: `pose2drone --help` lists the commands without importing any of their modules (they
 pull in NumPy, OpenCV and the bridges: most of a second), and importing the flight imports
-neither SciPy (filterpy's package imports scipy.stats) nor pymavlink (only a MAVLink vehicle
-needs it). Judged by what is imported, not by a clock; bench/startup.py measures the seconds."""
+neither SciPy (filterpy's package imports scipy.stats), pymavlink (only a MAVLink vehicle needs
+it) nor LiteRT (loaded with the pose models). Judged by what is imported, not by a clock;
+bench/startup.py measures the seconds."""
 
 from __future__ import annotations
 
@@ -31,6 +32,6 @@ def test_a_named_command_imports_its_module_alone() -> None:
     assert {m for m in modules if m.startswith("pose2drone.commands.")} == {"pose2drone.commands.log"}
 
 
-def test_importing_the_flight_imports_neither_scipy_nor_pymavlink() -> None:
+def test_importing_the_flight_imports_no_scipy_pymavlink_or_litert() -> None:
     modules = {m.split(".")[0] for m in _imported_after("import pose2drone.flight.flight")}
-    assert not {"scipy", "pymavlink"} & modules
+    assert not {"scipy", "pymavlink", "ai_edge_litert"} & modules

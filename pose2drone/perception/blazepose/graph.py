@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from ai_edge_litert.tools import flatbuffer_utils
 
 
 def prune_to_outputs(model_bytes: bytes, keep_outputs: tuple[int, ...]) -> bytes:
@@ -12,6 +11,9 @@ def prune_to_outputs(model_bytes: bytes, keep_outputs: tuple[int, ...]) -> bytes
     The landmark model also produces a 256×256 segmentation mask and 64×64×39 heatmaps; nothing
     here uses them, and they are almost half of its arithmetic.
     """
+    # Here, not with the module: its flatbuffer schema takes a tenth of a second of every start.
+    from ai_edge_litert.tools import flatbuffer_utils
+
     model = flatbuffer_utils.read_model_from_bytearray(bytearray(model_bytes))
     graph = model.subgraphs[0]
     wanted = [int(graph.outputs[i]) for i in keep_outputs]

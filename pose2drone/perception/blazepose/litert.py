@@ -8,7 +8,6 @@ import sys
 from collections.abc import Iterator
 
 import numpy as np
-from ai_edge_litert.interpreter import Interpreter
 
 
 @contextlib.contextmanager
@@ -28,6 +27,8 @@ def _native_stderr_silenced() -> Iterator[None]:
 
 class TfliteModel:
     def __init__(self, model_bytes: bytes, num_threads: int) -> None:
+        from ai_edge_litert.interpreter import Interpreter  # when a model loads, not with the flight's import
+
         with _native_stderr_silenced():
             self._interpreter = Interpreter(model_content=model_bytes, num_threads=num_threads)
             self._interpreter.allocate_tensors()
