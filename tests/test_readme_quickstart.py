@@ -50,7 +50,7 @@ def test_the_no_drone_quick_start_climbs_40_cm_on_a_loaded_machine(busy_cores: i
         assert done.returncode == 0, f"{command}\n{done.stdout}\n{done.stderr}"
         outputs.append(done.stdout)
     summary = outputs[2]
-    assert re.search(r"recognised: Up \d+; executed: Up 1\b", summary), summary
+    assert re.search(r"recognitions: Up \d+; executions: Up 1\b", summary), summary
     gained = re.search(r"height gained ([0-9.]+) m after it", summary)
     assert gained and float(gained.group(1)) == pytest.approx(0.40, abs=0.03), summary
     assert "reproduced exactly" in outputs[4]

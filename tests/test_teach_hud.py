@@ -143,11 +143,11 @@ def test_the_command_prints_the_hud_once_or_serves_none(user, capsys) -> None:
     out, err = capsys.readouterr()
     huds = [line for line in out.splitlines() if line.startswith("HUD: ")]
     assert len(huds) == 1 and huds[0].startswith("HUD: http://127.0.0.1:") and ":0/" not in huds[0]
-    assert f"{user} seen in 3 frame(s) of the pose" in out
+    assert f"{user} seen in 3 frames of the pose" in out
     assert len(err.strip().splitlines()) == 1 and "only 3 frames" in err
     assert main(["gestures", "teach", "Wave", "--source", str(DATA / "gestures" / "video"), "--no-hud"]) == 2
     out, err = capsys.readouterr()
-    assert "HUD" not in out and f"{user} seen in 3 frame(s)" in out and "only 3 frames" in err
+    assert "HUD" not in out and f"{user} seen in 3 frames" in out and "only 3 frames" in err
 
 
 @pytest.mark.parametrize("host", [None, "127.0.0.2"])  # the default address, and one --hud-host names
