@@ -18,6 +18,7 @@ from pose2drone.config_fields import (ANGLES, BELOW_ONE, EXISTING_FILE_OR_EMPTY,
                                       NOT_NEGATIVE, PART, PORT, PORT_OR_ANY, POSITIVE, RULE, Rule, at_least, between,
                                       one_of, setting)
 from pose2drone.errors import UserError
+from pose2drone.wording import noun
 
 
 class ConfigError(UserError, ValueError):
@@ -633,7 +634,7 @@ def overlay(base: Any, data: dict[str, Any], where: str = "") -> Any:
     known = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(data) - known)
     if unknown:
-        raise ConfigError(f"{where or 'config'}: unknown key(s) {', '.join(unknown)}")
+        raise ConfigError(f"{where or 'config'}: unknown {noun(len(unknown), 'key')} {', '.join(unknown)}")
     try:
         values = {name: _coerce(hints[name], value, name, f"{where}.{name}" if where else name, getattr(base, name))
                   for name, value in data.items()}

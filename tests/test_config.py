@@ -24,7 +24,8 @@ def test_toml_overlays_only_what_it_names(tmp_path):
 
 
 @pytest.mark.parametrize("text, message", [
-    ("[pose]\nmax_peeple = 2\n", "pose: unknown key"),
+    ("[pose]\nmax_peeple = 2\n", "^pose: unknown key max_peeple$"),
+    ("[pose]\nmax_peeple = 2\nmin_peeple = 1\n", "^pose: unknown keys max_peeple, min_peeple$"),
     ("[pose]\nmax_people = 'two'\n", r'^\[pose\] max_people = "two": must be an integer$'),
     ("[nosuch]\nx = 1\n", "unknown key"),
     ("pose = 3\n", "pose: expected a table"),

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from pose2drone.config import ConfigError
+from pose2drone.wording import noun
 from pose2drone.gestures.arm_state import ArmSide, ArmState
 
 BUILTIN_TABLE = "table.toml"
@@ -55,7 +56,7 @@ def _action(item: dict[str, Any], where: str) -> str:
 def _entries(data: dict[str, Any], source: str) -> list[FrontalGesture | SideGesture]:
     unknown = sorted(set(data) - {"frontal", "side"})
     if unknown:
-        raise ConfigError(f"{source}: unknown table(s) {', '.join(unknown)}")
+        raise ConfigError(f"{source}: unknown {noun(len(unknown), 'table')} {', '.join(unknown)}")
     entries: list[FrontalGesture | SideGesture] = []
     for kind, keys in (("frontal", {"name", "right", "left", "action"}), ("side", {"name", "arm", "action"})):
         for i, item in enumerate(data.get(kind, [])):
