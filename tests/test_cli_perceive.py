@@ -56,7 +56,9 @@ def test_each_person_comes_with_arm_states_and_the_gesture_they_form(capsys):
     assert len(people) == 3
     assert all(p["arms"] == {"right": "forearm_up", "left": "forearm_up"} and p["gesture"] == "Up" for p in people)
     assert main(["perceive", str(photos), "--max-frames", "1"]) == 0
-    assert "right arm forearm_up, left arm forearm_up, gesture Up" in capsys.readouterr().out
+    captured = capsys.readouterr()
+    assert "right arm forearm_up, left arm forearm_up, gesture Up" in captured.out
+    assert captured.err.splitlines()[-1].startswith("1 frame; detector ran on 1,")
 
 
 def test_an_empty_folder_is_an_error_not_zero_frames(tmp_path, capsys):

@@ -22,6 +22,7 @@ from pose2drone.perception.view import ViewEstimator
 from pose2drone.types import Frame, Joint, Skeleton, View
 from pose2drone.video.factory import SOURCE_HELP
 from pose2drone.video.source import FrameSource
+from pose2drone.wording import plural
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -103,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     if count == 0:
         raise no_frames(args.source)
     pose = estimator.stats
-    print(f"{count} frames; detector ran on {pose.detector_runs}, {pose.frames_rejected} rejected; "
+    print(f"{plural(count, 'frame')}; detector ran on {pose.detector_runs}, {pose.frames_rejected} rejected; "
           f"source dropped {stats.frames_dropped_stale} stale, {stats.files_unreadable} unreadable",
           file=sys.stderr)
     return 0
