@@ -22,10 +22,11 @@ from pose2drone.perception.view import ViewEstimator
 from pose2drone.types import Frame, Joint, Skeleton, View
 from pose2drone.video.factory import SOURCE_HELP
 from pose2drone.video.source import FrameSource
+from pose2drone.wording import plural
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("perceive", help="print the people, views and joints of each frame")
+    parser = subparsers.add_parser("perceive")
     parser.add_argument("source", help=SOURCE_HELP)
     parser.add_argument("--json", action="store_true", help="one JSON object per frame (JSON Lines)")
     parser.add_argument("--annotate", metavar="OUT", help="write each frame with skeletons drawn into OUT")
@@ -103,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     if count == 0:
         raise no_frames(args.source)
     pose = estimator.stats
-    print(f"{count} frames; detector ran on {pose.detector_runs}, {pose.frames_rejected} rejected; "
+    print(f"{plural(count, 'frame')}; detector ran on {pose.detector_runs}, {pose.frames_rejected} rejected; "
           f"source dropped {stats.frames_dropped_stale} stale, {stats.files_unreadable} unreadable",
           file=sys.stderr)
     return 0

@@ -55,7 +55,7 @@ from pose2drone.runtime.perception_pipeline import PerceptionPipeline
 from pose2drone.flight.photos import save_photo
 from pose2drone.runtime.records import Event, FrameRecord, TickRecord
 from pose2drone.flight.video_recorder import VideoRecorder, elapsed_s
-from pose2drone.flight.warning_tap import WarningTap
+from pose2drone.flight.warning_tap import WarningNote, WarningTap
 from pose2drone.flight.workers import CommandRunner, PerceptionWorker
 from pose2drone.config import CameraProfile, Config
 from pose2drone.control.modes import Command, Key, Mode
@@ -151,19 +151,17 @@ class Flight:
         self.clock = clock
         self._sleep = sleep
         self.out_dir = options.out_dir
-        self.out_dir.mkdir(parents=True, exist_ok=True)
         self.backend = backend or make_backend(options.backend, config, options.connect)
         self.source = source or open_source(options, config)
         camera = source_camera(options.source, config)  # the [camera] profile behind the frames
         self.loop = Loop(config, self.backend, options.mode, carry=self._carry, camera=camera)
         self.keys = KeyInbox(self._emergency_now)
-        self.log = FlightLog(self.out_dir / "flight.mcap", config, self._meta())
         self._poses = poses
         self.recorder = VideoRecorder(self.out_dir, options.fps)
         self._was_in_air = False
         self._finishing: list[threading.Thread] = []  # videos stopped, their files still being finished
         self.live: LiveServer | None = None
-        self.warnings = WarningTap(self._on_warning)
+        self.warnings = WarningTap(self._on_warning, self.clock)
         self.runner = CommandRunner(self._on_command_error)
         self._telemetry: Telemetry | None = None
         self.worker = PerceptionWorker(self.source, process or default_pipeline(config, camera),
@@ -186,14 +184,33 @@ class Flight:
         self._announce: Callable[[str], None] | None = None
         self.feed: HudFeed | None = None
         self.server: HudServer | None = None
-        if options.hud:
-            self._bind_hud()  # here, before run() connects: a busy port must not strand a connected vehicle
-        if options.foxglove_port is not None:
-            self._bind_foxglove()
+        # The folder and its log come last: a flight that cannot even start leaves nothing behind.
+        made_folder = not self.out_dir.exists()
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.log = FlightLog(self.out_dir / "flight.mcap", config, self._meta(), video_tap=self.recorder.offer_unit)
+        # A source that receives H.264 (the Tello) gives the log its stream as is: no re-encoding.
+        self._source_video = self.source.pass_video(self.log.video)
+        # The V-key video muxes the log's H.264 where the log has every frame so; else it encodes images.
+        self._record_units = self._source_video or self.log.encodes_every_frame
+        try:
+            if options.hud:
+                self._bind_hud()  # here, before run() connects: a busy port must not strand a connected vehicle
+            if options.foxglove_port is not None:
+                self._bind_foxglove()
+        except Exception:
+            self._discard_log(made_folder)
+            raise
+
+    def _discard_log(self, made_folder: bool) -> None:
+        self.log.close()
+        self.log.path.unlink(missing_ok=True)
+        if made_folder:
+            self.out_dir.rmdir()
 
     def _meta(self) -> dict[str, str]:
         o = self.options
-        return {"backend": o.backend, "source": o.source, "mode": o.mode.value}
+        return {"backend": o.backend, "vehicle": o.connect or o.backend, "source": o.source, "mode": o.mode.value,
+                "user": self.config.identity.user or "anyone registered"}
 
     # --- the threads' callbacks ---------------------------------------------------------------
 
@@ -213,17 +230,19 @@ class Flight:
         self.log.event(Event(self.clock(), "command", "emergency (key)"))
 
     def _on_perceived(self, frame: Frame, record: FrameRecord) -> None:
-        self.log.frame(record, frame.image)
-        self.recorder.offer(frame.image, frame.t)
+        self.log.frame(record, None if self._source_video else frame.image)
+        if not self._record_units:
+            self.recorder.offer(frame.image, frame.t)
         self._frame_times.append(record.done_t)
         if record.gesture is not None:
             self.log.event(Event(record.t, "gesture", f"recognised {record.gesture}", {"name": record.gesture}))
         if self.feed is not None:
             self.feed.offer(frame.image, record)
 
-    def _on_warning(self, text: str) -> None:
-        self._warnings.add(text)
-        self.log.event(Event(self.clock(), "warning", text))
+    def _on_warning(self, note: WarningNote) -> None:
+        (self._warnings.cleared if note.cleared else self._warnings.add)(note.text)
+        if note.line is not None:
+            self.log.event(Event(self.clock(), "warning", note.line))
 
     def _on_command_error(self, text: str) -> None:
         log.warning("%s", text)
@@ -240,7 +259,7 @@ class Flight:
             self._start()
             self._fly(started)
         except VehicleUnreachable as exc:  # never connected: nothing to stop, no failsafe to speak of
-            reason, code = str(exc), exc.exit_code
+            reason, code = f"never connected: {exc}", exc.exit_code
         except _Stop as stop:
             reason, code = stop.reason, stop.code
             self._stop_safely(stop)
@@ -361,6 +380,7 @@ class Flight:
             poses = self._poses()
             if poses is not None:
                 self.log.pose(now, *poses)
+        self.warnings.clear_due()
         self.log.flush_if_due()
         self._ticks += 1
         if self.feed is not None:
@@ -403,8 +423,6 @@ class Flight:
         if out.started is not None:
             self._last_gesture = {"name": out.started, "t": now}
             self.log.event(Event(now, "maneuver", f"{out.started} started", {"gesture": out.started}))
-        if last is not None and last.action is not out.action and out.action is not Action.FLY:
-            self.log.event(Event(now, "warning", f"supervisor: {out.action.value} ({out.reason})"))
         self._last = out
 
     def _note_recording(self, out: ControlOutput, telemetry: Telemetry, now: float) -> None:
@@ -413,6 +431,7 @@ class Flight:
         self._was_in_air = telemetry.in_air
         if out.record and not self.recorder.recording:
             path = self.recorder.start(now)
+            self.log.request_keyframe()  # the video starts at a keyframe: the next picture, not in keyframe_s
             self.log.event(Event(now, "recording", f"started {path}", {"path": str(path)}))
         elif out.record or (landed and self.recorder.recording):
             self._stop_recording("V or Video" if out.record else "landed")
