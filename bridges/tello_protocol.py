@@ -140,30 +140,18 @@ def parse_state(data: bytes) -> dict[str, int | float | str] | None:
     return state
 
 
-# The downward time-of-flight sensor reads about 10 cm on the ground (its mounting height).
-GROUND_TOF_CM = 30
-
-
-def airborne(state: dict[str, int | float | str]) -> bool:
-    """A state that says the Tello flies: height above take-off and the range sensor both off the ground."""
-    return float(state["h"]) > 0 and float(state["tof"]) > GROUND_TOF_CM
-
-
-def on_ground(state: dict[str, int | float | str]) -> bool:
-    return float(state["h"]) <= 0 and float(state["tof"]) <= GROUND_TOF_CM
-
-
-def state_telemetry(state: dict[str, int | float | str], link_alive: bool, t: float) -> Telemetry:
-    """Tello state to Telemetry: h is height above the take-off point in cm; flying when h > 0."""
-    height_m = float(state["h"]) / 100.0
-    in_air = height_m > 0.0
+def state_telemetry(state: dict[str, int | float | str], link_alive: bool, t: float, in_air: bool,
+                    armed: bool) -> Telemetry:
+    """Tello state to Telemetry. `h` (cm, barometric height above the take-off point) is the height
+    shown, `tof` (cm, the range sensor) beside it; whether it flies is judged elsewhere (tello_air)."""
     return Telemetry(
         battery_pct=float(state["bat"]),
-        height_m=height_m,
-        armed=in_air,  # a Tello's motors run exactly while it flies
+        height_m=float(state["h"]) / 100.0,
+        armed=armed,
         in_air=in_air,
         link_alive=link_alive,
         vehicle="tello",
         t=t,
+        range_m=float(state["tof"]) / 100.0,
         extra=dict(state),
     )

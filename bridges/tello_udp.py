@@ -14,15 +14,24 @@ Replies carry no id, so the exchange is built so that none can be taken for the 
   dropped (`late_reply` in drops()), unless the command now waiting is the same (a retry takes
   it: it answers the same thing). Were that reply lost for good, the next command loses one
   reply and retries, or, for takeoff and land, is settled by the state stream;
-- takeoff and land are done when the state stream says so (height and range sensor), never on
-  "ok" alone, so even a reply taken wrongly cannot report a landing that did not happen;
+- takeoff and land are done when the state stream says so (the range sensor, tello_air), never
+  on "ok" alone, so even a reply taken wrongly cannot report a landing that did not happen;
+- every exchange has one overall deadline, retries and quiet waits included: (1 + retries) x its
+  timeout from the call; an "ok" lets it wait for the state until then, and nothing past it. A
+  reply after it is late, never the answer;
 - a command waits for `command_gap_s` of quiet on the wire (the rc stream pauses), as the Tello
   does not answer commands that follow another datagram that closely;
-- emergency() latches before its datagrams leave, so a command waiting for its reply sees the
-  latch before emergency's "ok" can reach it, and raises CommandInterrupted.
+- emergency() latches for the run before its datagrams leave, and every datagram but its own is
+  sent under that latch's check: nothing asked before or after it leaves afterwards, and a
+  command waiting for its reply raises CommandInterrupted before emergency's "ok" can reach it;
+- cancel() abandons the command holding the line (it raises CommandInterrupted at once) and
+  sends nothing, so the next command (a land) goes at once.
 
-Speeds: until the config says the drone was calibrated, every stick is clamped to `rc_limit`
-(telemetry's extra["speed_scale"] says "uncalibrated").
+In the air: judged by tello_air.AirJudge from the range sensor, the motor time and our own
+confirmations; telemetry's height is the barometric `h`, `range_m` the range sensor beside it.
+
+Speeds: until the config holds a calibration measured on this very drone (its `sn?`), every
+stick is clamped to `rc_limit` (telemetry's extra["speed_scale"] says "uncalibrated").
 All times come from `clock` (monotonic seconds), so tests can drive them.
 """
 
@@ -48,14 +57,13 @@ from bridges.base import (
     NotConnected,
 )
 from bridges.setpoint_stream import SetpointStream
+from bridges.tello_air import AirJudge, State, shows_airborne, shows_down
 from bridges.tello_protocol import (
     RC_LIMIT,
     FullScale,
     Reply,
-    airborne,
     classify_reply,
     decode_reply,
-    on_ground,
     parse_state,
     rc_command,
     rc_values,
@@ -69,8 +77,6 @@ log = logging.getLogger(__name__)
 _RECV_BUFFER = 65535  # read whole datagrams so oversized ones are seen as such, not truncated
 _POLL_S = 0.02  # longest a waiter sleeps between looks at the clock (it is woken on every datagram)
 
-State = dict[str, int | float | str]
-
 
 @dataclass
 class _InFlight:
@@ -78,7 +84,8 @@ class _InFlight:
 
     command: str
     sent_t: float
-    deadline: float
+    deadline: float  # this try's window
+    overall: float  # the exchange's: an "ok" lets it wait for the state until then
     reply: str | None = None  # taken, not yet read by the waiter
     answered: bool = False  # some reply arrived in the window
 
@@ -101,7 +108,7 @@ class TelloBackend(BackendBase):
             self._config.full_scale_vertical_mps,
             self._config.full_scale_yaw_dps,
         )
-        self._rc_limit = RC_LIMIT if self._config.calibrated else self._config.rc_limit
+        self._rc_limit = self._config.rc_limit  # until connect() finds the calibrated drone
         self._drone = (self._config.host, self._config.command_port)
         # Guards everything below, sockets included; waiters sleep on it and are woken by every
         # reply, state datagram and emergency.
@@ -121,7 +128,9 @@ class TelloBackend(BackendBase):
         self._state: State | None = None
         self._state_t = 0.0
         self._states = 0  # state datagrams accepted so far
-        self._emergencies = 0  # latched before emergency's sends; a waiter seeing it change stops
+        self._latched = False  # emergency() was called: no datagram but its own leaves any more
+        self._cancels = 0  # cancel() calls; the command holding the line stops when it changes
+        self._air = AirJudge()
         self._drops: Counter[str] = Counter()
         self._command_sock: socket.socket | None = None
         self._state_sock: socket.socket | None = None
@@ -148,32 +157,41 @@ class TelloBackend(BackendBase):
         except BaseException:
             self.close()
             raise
-        if not self._config.calibrated:
-            log.warning("tello: speeds uncalibrated, sticks clamped to ±%d (pose2drone calibrate --backend tello)",
-                        self._rc_limit)  # fmt: skip
+        self._bind_calibration()
         self._stream.start()
         self._start_thread(self._keepalive_loop, "tello-keepalive")
 
     def takeoff(self) -> None:
         self._require_link("takeoff")
-        mark = self._emergency_mark()
         # Its "ok" comes once it hovers; without one, an airborne state at the window's end will do.
-        self._exchange("takeoff", self._config.motion_timeout_s, confirm=airborne, ok_first=True, mark=mark)
+        self._exchange("takeoff", self._config.motion_timeout_s, confirm=shows_airborne, ok_first=True)
         with self._emergency_lock:  # emergency() latches and disables under the same lock
-            self._check_not_overtaken("takeoff", mark)
+            self._check_not_latched("takeoff")
+            with self._changed:
+                self._air.takeoff_confirmed()
             self._stream.enable()
 
     def land(self) -> None:
+        """Done when the state shows the drone down, whatever the replies say (an early "ok" waits)."""
         self._require_open()
         self._stream.disable()
         self._zero_sticks()
-        self._exchange("land", self._config.motion_timeout_s, confirm=on_ground, ok_first=False)
+        with self._changed:
+            self._air.land_started()
+        confirmed = False
+        try:
+            self._exchange("land", self._config.motion_timeout_s, confirm=shows_down, ok_first=False)
+            confirmed = True
+        finally:
+            with self._changed:
+                self._air.land_ended(confirmed)
 
     def emergency(self) -> None:
         sock = self._require_open()
         with self._emergency_lock:  # the latch first: nothing waiting can take emergency's "ok"
             with self._changed:
-                self._emergencies += 1
+                self._latched = True
+                self._air.motors_stopped()
                 self._changed.notify_all()
             self._stream.disable()
         for _ in range(self._config.emergency_repeats):
@@ -182,6 +200,14 @@ class TelloBackend(BackendBase):
             self._last_sent_t = self._clock()
         log.warning("tello: emergency sent, motors stop")
 
+    def cancel(self) -> None:
+        """Abandon the command in progress, if any: its call raises CommandInterrupted at once.
+        Sends nothing and latches nothing, so a land asked next reaches the vehicle at once; the
+        abandoned command's reply, should it come, is dropped as late."""
+        with self._changed:
+            self._cancels += 1
+            self._changed.notify_all()
+
     def send(self, setpoint: Setpoint) -> None:
         self._require_open()
         self._stream.update(setpoint)
@@ -189,9 +215,12 @@ class TelloBackend(BackendBase):
     def telemetry(self) -> Telemetry:
         with self._changed:
             state, state_t = self._state, self._state_t
-        if state is None:
-            return Telemetry(link_alive=False, vehicle="tello", t=self._clock())
-        telemetry = state_telemetry(state, self._link_alive(), state_t)
+            if state is None:
+                return Telemetry(link_alive=False, vehicle="tello", t=self._clock())
+            in_air = self._air.in_air(state, state_t)
+            armed = in_air or self._air.motors_running(state_t)
+            link_alive = self._link_alive_locked()
+        telemetry = state_telemetry(state, link_alive, state_t, in_air=in_air, armed=armed)
         telemetry.extra["speed_scale"] = self.speed_scale
         return telemetry
 
@@ -230,7 +259,13 @@ class TelloBackend(BackendBase):
     @property
     def speed_scale(self) -> str:
         """"calibrated YYYY-MM-DD" or "uncalibrated" (then sticks are clamped to rc_limit)."""
-        return f"calibrated {self._config.calibrated_on}" if self._config.calibrated else "uncalibrated"
+        return f"calibrated {self._config.calibrated_on}" if self._rc_limit == RC_LIMIT else "uncalibrated"
+
+    @property
+    def states_received(self) -> int:
+        """State datagrams accepted so far (a replay waits on it to pace the recording)."""
+        with self._changed:
+            return self._states
 
     def query(self, command: str) -> str:
         """A read command (`sn?`, `battery?`, ...) and the value it is answered with."""
@@ -269,6 +304,24 @@ class TelloBackend(BackendBase):
         if self._config.stream_video:
             self._exchange("streamon", self._config.command_timeout_s)
 
+    def _bind_calibration(self) -> None:
+        """Full sticks only on the drone the calibration was measured on: another Tello's full
+        stick may be several times faster."""
+        c = self._config
+        why = "speeds uncalibrated"
+        if c.calibrated:
+            try:
+                serial = self.query("sn?")
+            except BackendError as exc:
+                serial, why = "", f"could not read this Tello's serial to check its calibration ({exc})"
+            if serial and serial == c.calibrated_serial:
+                self._rc_limit = RC_LIMIT
+                return
+            if serial:
+                why = (f"the calibration of {c.calibrated_on} was measured on Tello {c.calibrated_serial or '(no serial)'}, "
+                       f"this is {serial}")  # fmt: skip
+        log.warning("tello: %s: sticks clamped to ±%d (pose2drone calibrate --backend tello)", why, self._rc_limit)
+
     def _exchange(
         self,
         command: str,
@@ -276,7 +329,6 @@ class TelloBackend(BackendBase):
         confirm: Callable[[State], bool] | None = None,
         ok_first: bool = False,
         value: bool = False,
-        mark: int | None = None,
     ) -> str:
         """Send until answered; returns the reply. A refusal raises at once, silence retries.
 
@@ -284,7 +336,7 @@ class TelloBackend(BackendBase):
         "ok" alone never is. With `ok_first` it also waits for the "ok" until its window ends.
         `value`: a read command; any reply but a refusal is its answer.
         """
-        mark = self._emergency_mark() if mark is None else mark
+        self._check_not_latched(command)
         with self._changed:
             self._command_waiting += 1
         try:
@@ -293,24 +345,27 @@ class TelloBackend(BackendBase):
             with self._changed:
                 self._command_waiting -= 1
         try:
-            return self._exchange_locked(
-                command, timeout_s, _Done(confirm, ok_first, value), mark, self._config.retries
-            )
+            return self._exchange_locked(command, timeout_s, _Done(confirm, ok_first, value), self._config.retries)
         finally:
             self._command_lock.release()
 
-    def _exchange_locked(
-        self, command: str, timeout_s: float, done: _Done, mark: int, retries: int, yields: bool = False
-    ) -> str:
+    def _exchange_locked(self, command: str, timeout_s: float, done: _Done, retries: int, yields: bool = False) -> str:
         sock = self._require_open()
         attempts = 1 + retries
+        with self._changed:  # the line is ours from here: a cancel() from now on is meant for us
+            mark = self._cancels
+            overall = self._clock() + attempts * timeout_s
         odd_reply = ""
         first_sent: float | None = None
-        for _ in range(attempts):
+        tries = 0
+        while tries < attempts and self._clock() < overall:
+            tries += 1
             self._check_not_overtaken(command, mark)
             if first_sent is not None and self._confirmed(done, first_sent):
                 return "ok"  # it happened after an earlier try, its reply lost: no second one
-            sent_t = self._send_command(sock, command, timeout_s)
+            sent_t = self._send_command(sock, command, timeout_s, overall, mark)
+            if sent_t is None:
+                break  # the overall deadline passed while waiting for quiet on the wire
             # Any state after the first send that shows it done counts: the drone did as asked.
             first_sent = sent_t if first_sent is None else first_sent
             outcome = self._await(command, first_sent, done, mark, yields)
@@ -323,22 +378,31 @@ class TelloBackend(BackendBase):
         last = f"; last odd reply {odd_reply!r}" if odd_reply else ""
         what = "not confirmed by the state stream" if done.confirm is not None else "no 'ok'"
         raise CommandTimeout(
-            f"{command}: {what} from {self._drone[0]}:{self._drone[1]} after {attempts} tries of {timeout_s} s{last}"
+            f"{command}: {what} from {self._drone[0]}:{self._drone[1]} within {attempts * timeout_s:g} s "
+            f"({tries} of {attempts} tries){last}"
         )
 
-    def _send_command(self, sock: socket.socket, command: str, timeout_s: float) -> float:
-        """Waits for quiet on the wire (rc held off), sends, and opens the reply window."""
+    def _send_command(
+        self, sock: socket.socket, command: str, timeout_s: float, overall: float, mark: int
+    ) -> float | None:
+        """Waits for quiet on the wire (rc held off), sends, and opens the reply window; None if
+        the overall deadline passed first. The latch is checked under the lock emergency() sets
+        it under, in the same breath as the send: nothing leaves once it is set."""
         with self._changed:
             self._rc_held = True
             try:
                 while (quiet_at := self._last_sent_t + self._config.command_gap_s) > self._clock():
                     if self._stop.is_set():
                         raise NotConnected(f"{command}: the bridge is closing")
+                    self._check_not_overtaken(command, mark)
+                    if self._clock() >= overall:
+                        return None
                     self._changed.wait(min(quiet_at - self._clock(), _POLL_S))
+                self._check_not_overtaken(command, mark)
                 self._sendto(sock, command.encode("ascii"), command)
                 sent_t = self._clock()
                 self._last_sent_t = self._last_command_t = sent_t
-                self._in_flight = _InFlight(command, sent_t, sent_t + timeout_s)
+                self._in_flight = _InFlight(command, sent_t, min(sent_t + timeout_s, overall), overall)
             finally:
                 self._rc_held = False
         return sent_t
@@ -369,8 +433,7 @@ class TelloBackend(BackendBase):
         odd_reply = ""
         said_ok = False
         while True:
-            if self._emergencies != mark:
-                raise CommandInterrupted(f"{command}: cut short by emergency()")
+            self._check_not_overtaken(command, mark)
             if flight.reply is not None:
                 reply, flight.reply = flight.reply, None
                 kind = classify_reply(reply)
@@ -387,8 +450,8 @@ class TelloBackend(BackendBase):
                 else:
                     odd_reply = reply
                     self._count_locked("unexpected_reply")
-            # An "ok" in the window gets up to link_timeout_s more for the state to agree with it.
-            deadline = flight.deadline + (self._config.link_timeout_s if said_ok else 0.0)
+            # After an "ok" the drone is doing it: no retry, the state may agree until the end.
+            deadline = flight.overall if said_ok else flight.deadline
             remaining = deadline - self._clock()
             if self._confirmed(done, sent_t) and (said_ok or not done.ok_first or remaining <= 0):
                 if not said_ok:
@@ -401,13 +464,16 @@ class TelloBackend(BackendBase):
             self._changed.wait(min(remaining, _POLL_S))
 
     def _check_not_overtaken(self, command: str, mark: int) -> None:
+        """Raises if emergency() was called, or cancel() since the command took the line (mark)."""
         with self._changed:
-            if self._emergencies != mark:
-                raise CommandInterrupted(f"{command}: cut short by emergency()")
+            self._check_not_latched(command)
+            if self._cancels != mark:
+                raise CommandInterrupted(f"{command}: abandoned by cancel()")
 
-    def _emergency_mark(self) -> int:
+    def _check_not_latched(self, command: str) -> None:
         with self._changed:
-            return self._emergencies
+            if self._latched:
+                raise CommandInterrupted(f"{command}: not sent, emergency() was called (it holds for the run)")
 
     def _zero_sticks(self) -> None:
         try:
@@ -419,8 +485,8 @@ class TelloBackend(BackendBase):
         data = rc_command(rc_values(setpoint, self._scale, self._rc_limit))
         with self._changed:  # sent under the lock, so a command's quiet gap sees every rc datagram
             sock = self._command_sock
-            if sock is None or self._rc_held:
-                return  # a command is about to go: the stream resumes right after it
+            if sock is None or self._rc_held or self._latched:
+                return  # a command is about to go (the stream resumes right after it), or never again
             sock.sendto(data, self._drone)
             self._last_sent_t = self._clock()
 
@@ -453,6 +519,9 @@ class TelloBackend(BackendBase):
             return
         with self._changed:
             now = self._clock()
+            if self._latched:  # nothing but the emergency went since: its acks, or owed ones
+                log.info("tello: reply after the emergency: %r", text)
+                return
             flight, owed = self._in_flight, self._owed
             if owed is not None:
                 self._owed = None
@@ -483,6 +552,7 @@ class TelloBackend(BackendBase):
         with self._changed:
             self._state = state
             self._state_t = self._clock()
+            self._air.observe(state, self._state_t)
             self._states += 1
             self._changed.notify_all()
 
@@ -490,11 +560,13 @@ class TelloBackend(BackendBase):
         while not self._stop.wait(min(0.1, self._config.keepalive_s / 4)):
             with self._changed:
                 idle_s = self._clock() - self._last_command_t
-            if idle_s < self._config.keepalive_s or not self._command_lock.acquire(blocking=False):
+                latched = self._latched
+            if latched or idle_s < self._config.keepalive_s or not self._command_lock.acquire(blocking=False):
                 continue  # a command in flight keeps the drone awake by itself
             try:  # it gives way to any command that wants the line; its reply is then owed
-                self._exchange_locked("command", self._config.command_timeout_s, _Done(),
-                                      self._emergency_mark(), 0, yields=True)  # fmt: skip
+                self._exchange_locked("command", self._config.command_timeout_s, _Done(), 0, yields=True)
+            except CommandInterrupted:
+                pass  # an emergency or cancel() came first: nothing to keep awake for
             except (BackendError, OSError) as exc:
                 log.warning("tello: keep-alive failed: %s", exc)
             finally:

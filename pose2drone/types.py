@@ -197,4 +197,6 @@ class Telemetry:
     t: float = 0.0
     # Why the vehicle is no longer ours to command (a pilot switched its mode), or None.
     taken_over: str | None = None
+    # Measured height above whatever is below (a Tello's range sensor), NaN where none.
+    range_m: float = float("nan")
     extra: dict = field(default_factory=dict, compare=False)

@@ -50,7 +50,7 @@ def fly_djitellopy(monkeypatch: pytest.MonkeyPatch) -> list[bytes]:
         socket=LoopbackSocket, AF_INET=socket.AF_INET, SOCK_DGRAM=socket.SOCK_DGRAM))  # fmt: skip
     monkeypatch.setattr(djitellopy, "threads_initialized", False)
     monkeypatch.setattr(djitellopy.Tello, "RESPONSE_TIMEOUT", 1)
-    with FakeTello(state_port=0, scale=TelloHarness.scale) as fake:
+    with FakeTello(state_port=0, scale=TelloHarness.scale, takeoff_s=0.0, land_s=0.0) as fake:
         control_port, fake.state_port = free_udp_ports(2)
         monkeypatch.setattr(djitellopy.Tello, "CONTROL_UDP_PORT", control_port)
         monkeypatch.setattr(djitellopy.Tello, "STATE_UDP_PORT", fake.state_port)
@@ -58,6 +58,7 @@ def fly_djitellopy(monkeypatch: pytest.MonkeyPatch) -> list[bytes]:
         tello.address = (LOOPBACK, fake.port)  # its own port is the default; the fake's is not
         tello.connect()
         tello.streamon()
+        tello.query_serial_number()  # as our bridge does, to know its calibration is this drone's
         tello.takeoff()
         for values in RC_CASES:
             tello.send_rc_control(*values)
@@ -87,7 +88,7 @@ def fly_our_bridge() -> list[bytes]:
 def test_djitellopy_and_our_tello_bridge_send_identical_datagrams(monkeypatch: pytest.MonkeyPatch) -> None:
     reference_commands, reference_sticks = split(fly_djitellopy(monkeypatch))
     our_commands, our_sticks = split(fly_our_bridge())
-    assert reference_commands == [b"command", b"streamon", b"takeoff", b"land", b"emergency"]
+    assert reference_commands == [b"command", b"streamon", b"sn?", b"takeoff", b"land", b"emergency"]
     assert our_commands == reference_commands
     assert our_sticks == reference_sticks == [b"rc %d %d %d %d" % v for v in RC_CASES]
 

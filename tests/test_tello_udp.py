@@ -238,7 +238,7 @@ def test_a_late_ok_after_a_timeout_never_completes_a_landing_in_the_air() -> Non
     with TelloHarness(keepalive_s=0.3, motion_timeout_s=3.0) as tello:
         tello.backend.connect()
         tello.backend.takeoff()
-        tello.fake.motion_s = 0.6  # land now takes time and is answered when done, as a Tello's
+        tello.fake.land_s = 0.6  # land now takes time and is answered when done, as a Tello's
         tello.fake.late["command"] = 2 * tello.config.command_timeout_s  # answered after its timeout
         sent = len(tello.fake.commands())
         assert tello.wait_for(lambda: b"command" in tello.fake.commands()[sent:])  # the keep-alive went

@@ -11,17 +11,25 @@ height above the take-off point in cm, tof the downward range sensor in cm (abou
 ground), vgx/vgy/vgz the speeds in dm/s (x forward and y right at the take-off heading; the guide
 gives no sign for z, so vgz is taken positive down; calibration uses magnitudes), time the motor
 time in s; without a command for 15 s it lands itself.
-What the guide does not say, taken from practice: takeoff and land answer only once done (here
-after `motion_s`); a command that follows another datagram closer than `min_gap_s` (djitellopy
-spaces commands 0.1 s) is not heard, except emergency, which the bridge never delays.
-The full-stick speeds are this fake's own (`scale`), as they differ from Tello to Tello.
+What the guide does not say, taken from a real Tello's recording (../shared/data/tello/
+flight_log_2020-10-18.*, its README): takeoff and land answer only once done, takeoff's "ok"
+after 8.7 s (hovering), land's after 4.2 s (`takeoff_s`, `land_s`; the contract suite, on the
+real clock, sets both to 0); the range sensor reads 10 cm on the ground; `time` counts whole
+seconds of motor time. From practice: a command that follows another datagram closer than
+`min_gap_s` (djitellopy spaces commands 0.1 s) is not heard, except emergency, which the bridge
+never delays. The full-stick speeds are this fake's own (`scale`), as they differ from Tello to Tello.
+
+Clocks: motions, reply delays, motor time and the auto-land run on `clock` (a test's fake clock
+skips a takeoff's seconds); the state stream paces and the arrival stamps stay on the real
+monotonic clock, as the wire's timing is real.
 
 Knobs for faults: `drop_rate` (each datagram either way is lost with that probability, seeded),
 `error_replies` (answered "error"), `unanswered` (ignored as if lost), `unacknowledged` (carried
-out, reply lost), `late` (command word -> seconds its reply is held back), `twice` (answered
-twice), `silent` (no replies, no state), `auto_land_s`. Every datagram received is recorded with
-its arrival time (the kernel's, on the monotonic clock), and every state datagram delivered with
-its time, for the tests to inspect.
+out, reply lost), `early_ok` (a takeoff or land answered "ok" on arrival while the motion carries
+on), `late` (command word -> seconds its reply is held back), `twice` (answered twice), `silent`
+(no replies, no state), `auto_land_s`. Every datagram received is recorded with its arrival time
+(the kernel's, on the monotonic clock), and every state datagram delivered with its time, for the
+tests to inspect.
 """
 
 from __future__ import annotations
@@ -32,12 +40,18 @@ import socket
 import struct
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
-from bridges.tello_protocol import RC_LIMIT, FullScale
 from fakes.loopback import LoopbackEndpoint
 
-GROUND_TOF_CM = 10
+# The guide's rc command: "a: left/right (-100~100)", the same range for b, c and d.
+STICK_FULL = 100
+GROUND_TOF_CM = 10  # the recording's range sensor at rest on the ground
+TAKEOFF_S = 8.7  # the recording: `takeoff` -> "ok"
+LAND_S = 4.2  # the recording: `land` -> "ok"
+# The recording's last range reading before rest is 13 cm, 3 above the ground's: lower is down.
+TOUCHDOWN_M = 0.03
 # Linux's SO_TIMESTAMPNS: the kernel stamps each datagram on arrival, so the gap rule measures the
 # wire, not how late this thread got round to reading (the socket module does not name it).
 _SO_TIMESTAMPNS = 35
@@ -59,6 +73,22 @@ def _clock_offset() -> tuple[int, int]:
     return after - before, (before + after) // 2 - mono
 
 
+@dataclass(frozen=True)
+class FullStickSpeeds:
+    """What this fake flies at a full stick (100) per axis: m/s, and deg/s for yaw."""
+
+    horizontal_mps: float = 1.0
+    vertical_mps: float = 1.0
+    yaw_dps: float = 100.0
+
+
+def stick_velocity(speeds: FullStickSpeeds, sticks: tuple[int, int, int, int]) -> tuple[float, float, float, float]:
+    """rc a b c d (right, forward, up, clockwise) as forward, right, up m/s and yaw deg/s."""
+    a, b, c, d = sticks
+    return (b / STICK_FULL * speeds.horizontal_mps, a / STICK_FULL * speeds.horizontal_mps,
+            c / STICK_FULL * speeds.vertical_mps, d / STICK_FULL * speeds.yaw_dps)  # fmt: skip
+
+
 @dataclass
 class FakeTelloPose:
     x_m: float = 0.0  # forward of the take-off point, at yaw 0
@@ -74,14 +104,16 @@ class FakeTello(LoopbackEndpoint):
         self,
         state_port: int,
         state_rate_hz: float = 10.0,
-        scale: FullScale = FullScale(),
+        scale: FullStickSpeeds = FullStickSpeeds(),
         drop_rate: float = 0.0,
         seed: int = 0,
         auto_land_s: float = 15.0,
         battery_pct: int = 87,
-        motion_s: float = 0.0,
+        takeoff_s: float = TAKEOFF_S,
+        land_s: float = LAND_S,
         min_gap_s: float = 0.1,
         serial: str = "0TQZK5DED02Y7A",
+        clock: Callable[[], float] = time.monotonic,
     ) -> None:
         super().__init__("fake-tello", poll_s=0.005)
         self.state_port = state_port
@@ -90,12 +122,15 @@ class FakeTello(LoopbackEndpoint):
         self.error_replies: set[str] = set()
         self.unanswered: set[str] = set()
         self.unacknowledged: set[str] = set()
+        self.early_ok: set[str] = set()
         self.late: dict[str, float] = {}
         self.twice: set[str] = set()
         self.silent = False
         self.auto_land_s = auto_land_s
         self.battery_pct = battery_pct
-        self.motion_s = motion_s
+        self.takeoff_s = takeoff_s
+        self.land_s = land_s
+        self._clock = clock
         self.min_gap_s = min_gap_s
         self.serial = serial
         self.pose = FakeTelloPose()
@@ -106,11 +141,11 @@ class FakeTello(LoopbackEndpoint):
         self.states_sent: list[float] = []  # when each state datagram that was not lost left
         self._rc = (0, 0, 0, 0)
         self._client: tuple[str, int] | None = None
-        self._last_command_t = time.monotonic()
+        self._last_command_t = clock()
         self._last_datagram_t = -math.inf
         self._motor_s = 0.0
-        # A takeoff or land under way: (word, from and to height m, who to answer, when it began).
-        self._motion: tuple[str, float, float, tuple[str, int], float] | None = None
+        # A takeoff or land under way: (word, from and to height m, who to answer, when it began, how long).
+        self._motion: tuple[str, float, float, tuple[str, int], float, float] | None = None
         self._outbox: list[tuple[float, bytes, tuple[str, int]]] = []  # (due, data, to)
         self._random = random.Random(seed)
         self._lock = threading.Lock()
@@ -156,8 +191,8 @@ class FakeTello(LoopbackEndpoint):
     # -- the drone ------------------------------------------------------------------------------
 
     def _loop(self) -> None:
-        last = time.monotonic()
-        next_state = last
+        last = self._clock()
+        next_state = time.monotonic()
         while not self._stop.is_set():
             try:
                 data, ancillary, _, source = self._sock.recvmsg(65535, socket.CMSG_SPACE(16))
@@ -165,13 +200,14 @@ class FakeTello(LoopbackEndpoint):
                 data = None
             except OSError:
                 return
-            now = time.monotonic()
+            real = time.monotonic()
+            now = self._clock()
             with self._lock:
                 self._integrate(now - last)
                 last = now
                 if data is not None and not self._lost():
                     arrived = self._arrival(ancillary)  # recorded at its arrival on the wire, not when read
-                    self.received.append((min(now, arrived), data))
+                    self.received.append((min(real, arrived), data))
                     self._receive(data.decode("utf-8", "replace").strip(), source, now, arrived)
                 self._move(now)
                 if self.flying and now - self._last_command_t > self.auto_land_s:
@@ -179,14 +215,14 @@ class FakeTello(LoopbackEndpoint):
                 due = [(data_out, to) for t, data_out, to in self._outbox if t <= now]
                 self._outbox = [entry for entry in self._outbox if entry[0] > now]
                 state = None
-                if now >= next_state and self._client and not self.silent:
-                    state, next_state = self._state_text(), now + self._state_period_s
+                if real >= next_state and self._client and not self.silent:
+                    state, next_state = self._state_text(), real + self._state_period_s
             for data_out, to in due:
                 if not self.silent and not self._lost():
                     self._sock.sendto(data_out, to)
             if state is not None and not self._lost():
                 self._sock.sendto(state.encode(), (self._client[0], self.state_port))  # type: ignore[index]
-                self.states_sent.append(now)
+                self.states_sent.append(real)
 
     def _lost(self) -> bool:
         return self.drop_rate > 0 and self._random.random() < self.drop_rate
@@ -213,6 +249,8 @@ class FakeTello(LoopbackEndpoint):
         if word in self.unanswered:
             return
         reply = "error" if word in self.error_replies else self._handle(word, text, source, now)
+        if reply is None and word in self.early_ok and self._motion is not None:
+            reply = "ok"  # said at once; the motion carries on, and its own "ok" follows when done
         if reply is not None:
             self._answer(word, reply, source, now)
 
@@ -252,21 +290,22 @@ class FakeTello(LoopbackEndpoint):
         return f"unknown command: {text[:32]}"
 
     def _start_motion(self, word: str, height_m: float, source: tuple[str, int], now: float) -> str | None:
-        if self.motion_s <= 0:
+        duration_s = self.takeoff_s if word == "takeoff" else self.land_s
+        if duration_s <= 0:
             self.pose.height_m = height_m
             if word == "land":
                 self._land()
             return "ok"
-        self._motion = (word, self.pose.height_m, height_m, source, now)
+        self._motion = (word, self.pose.height_m, height_m, source, now, duration_s)
         return None
 
     def _move(self, now: float) -> None:
         if self._motion is None:
             return
-        word, start, target, source, began = self._motion
-        progress = min(1.0, (now - began) / self.motion_s)
+        word, start, target, source, began, duration_s = self._motion
+        progress = min(1.0, (now - began) / duration_s)
         self.pose.height_m = start + (target - start) * progress
-        if progress >= 1.0:
+        if progress >= 1.0 or (word == "land" and self.pose.height_m < TOUCHDOWN_M):
             self._motion = None
             if word == "land":
                 self._land()
@@ -279,7 +318,7 @@ class FakeTello(LoopbackEndpoint):
             values = tuple(int(p) for p in parts)
         except ValueError:
             return None
-        if len(values) != 4 or any(abs(v) > RC_LIMIT for v in values):
+        if len(values) != 4 or any(abs(v) > STICK_FULL for v in values):
             return None
         return values  # type: ignore[return-value]
 
@@ -292,10 +331,7 @@ class FakeTello(LoopbackEndpoint):
     def _velocity(self) -> tuple[float, float, float, float]:
         if not self.flying or self._motion is not None:
             return 0.0, 0.0, 0.0, 0.0  # rc is not obeyed during takeoff and land
-        a, b, c, d = self._rc
-        s = self.scale
-        return (b / RC_LIMIT * s.horizontal_mps, a / RC_LIMIT * s.horizontal_mps,
-                c / RC_LIMIT * s.vertical_mps, d / RC_LIMIT * s.yaw_dps)  # fmt: skip
+        return stick_velocity(self.scale, self._rc)
 
     def _integrate(self, dt: float) -> None:
         if not self.flying or dt <= 0:

@@ -19,9 +19,8 @@ from pymavlink.dialects.v20 import ardupilotmega as mav
 from bridges.base import BackendBase
 from bridges.mavlink import MavlinkBackend
 from bridges.mavlink_protocol import FORCE_DISARM, Autopilot
-from bridges.tello_protocol import RC_LIMIT, FullScale
 from bridges.tello_udp import TelloBackend
-from fakes.fake_tello import FakeTello
+from fakes.fake_tello import FakeTello, FullStickSpeeds, stick_velocity
 from fakes.loopback import LOOPBACK, free_udp_port
 from fakes.fake_vehicle import FakeVehicle
 from pose2drone.config import MavlinkConfig, TelloConfig
@@ -90,14 +89,16 @@ class Harness(abc.ABC):
 class TelloHarness(Harness):
     name = vehicle = "tello"
     rate_hz = 20.0
-    scale = FullScale(horizontal_mps=1.0, vertical_mps=0.8, yaw_dps=90.0)
-    resolution = Setpoint(1.0 / RC_LIMIT, 1.0 / RC_LIMIT, 0.8 / RC_LIMIT, 90.0 / RC_LIMIT)
+    scale = FullStickSpeeds(horizontal_mps=1.0, vertical_mps=0.8, yaw_dps=90.0)
+    resolution = Setpoint(*stick_velocity(scale, (1, 1, 1, 1)))
 
-    def __init__(self, drop_rate: float = 0.0, true_scale: FullScale | None = None, clock=time.monotonic,  # type: ignore[no-untyped-def]
+    def __init__(self, drop_rate: float = 0.0, true_scale: FullStickSpeeds | None = None, clock=time.monotonic,  # type: ignore[no-untyped-def]
                  **config: object) -> None:  # fmt: skip
         """true_scale: the fake's full-stick speeds, if not the ones the bridge is configured with;
-        clock: the bridge's."""
-        self.fake = FakeTello(state_port=0, scale=true_scale or self.scale, drop_rate=drop_rate)
+        clock: the bridge's and the fake's. Takeoff and land are instant here, as the contract
+        suite runs on the real clock; the recorded seconds are flown on a fake clock elsewhere."""
+        self.fake = FakeTello(state_port=0, scale=true_scale or self.scale, drop_rate=drop_rate, takeoff_s=0.0,
+                              land_s=0.0, clock=clock)  # fmt: skip
         # Chosen once the fake holds its own port: a port probed before could be handed to the fake.
         self._state_port = self.fake.state_port = free_udp_port()
         self.config = TelloConfig(**{**self.test_config(self.fake.port, self._state_port), **config})  # type: ignore[arg-type]
@@ -109,6 +110,7 @@ class TelloHarness(Harness):
             command_timeout_s=0.15, connect_timeout_s=0.15, motion_timeout_s=0.3, link_timeout_s=LINK_TIMEOUT_S, rc_rate_hz=self.rate_hz,
             full_scale_horizontal_mps=self.scale.horizontal_mps, full_scale_vertical_mps=self.scale.vertical_mps,
             full_scale_yaw_dps=self.scale.yaw_dps, calibrated_on="fake",  # the fake flies the scale configured
+            calibrated_serial=self.fake.serial,
         )  # fmt: skip
 
     def __enter__(self) -> TelloHarness:
@@ -126,9 +128,7 @@ class TelloHarness(Harness):
         for t, data in received:
             if data.startswith(b"rc "):
                 a, b, c, d = (int(v) for v in data.split()[1:])
-                s = self.scale
-                out.append((t, Setpoint(b / RC_LIMIT * s.horizontal_mps, a / RC_LIMIT * s.horizontal_mps,
-                                        c / RC_LIMIT * s.vertical_mps, d / RC_LIMIT * s.yaw_dps)))  # fmt: skip
+                out.append((t, Setpoint(*stick_velocity(self.scale, (a, b, c, d)))))
         return out
 
     def pose(self) -> Pose:
