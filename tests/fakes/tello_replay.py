@@ -116,6 +116,12 @@ class TelloReplay(LoopbackEndpoint):
                 after_state(state)
         raise AssertionError(f"replay: not done after {max_steps} steps")
 
+    def waiting(self) -> bool:
+        """Whether the recording waits: played to its end, or to a command not yet sent."""
+        with self._changed:
+            states = self.recording.states
+            return self._next >= len(states) or states[self._next].anchor not in self._anchored
+
     def arrival(self, command: str) -> float | None:
         """When `command` first arrived, on the clock."""
         with self._changed:
