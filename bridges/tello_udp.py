@@ -128,6 +128,7 @@ class TelloBackend(BackendBase):
         self._state: State | None = None
         self._state_t = 0.0
         self._states = 0  # state datagrams accepted so far
+        self._handled = 0  # datagrams read from either socket and dealt with (taken or dropped)
         self._latched = False  # emergency() was called: no datagram but its own leaves any more
         self._cancels = 0  # cancel() calls; the command holding the line stops when it changes
         self._air = AirJudge()
@@ -262,10 +263,11 @@ class TelloBackend(BackendBase):
         return f"calibrated {self._config.calibrated_on}" if self._rc_limit == RC_LIMIT else "uncalibrated"
 
     @property
-    def states_received(self) -> int:
-        """State datagrams accepted so far (a replay waits on it to pace the recording)."""
+    def datagrams_handled(self) -> int:
+        """Datagrams read so far, replies and states, each already taken or dropped: a replay
+        waits on it before it moves the clock on, so each is judged at the time it was sent."""
         with self._changed:
-            return self._states
+            return self._handled
 
     def query(self, command: str) -> str:
         """A read command (`sn?`, `battery?`, ...) and the value it is answered with."""
@@ -506,6 +508,8 @@ class TelloBackend(BackendBase):
                     for key, _ in events:
                         data, source = key.fileobj.recvfrom(_RECV_BUFFER)  # type: ignore[union-attr]
                         key.data(data, source)
+                        with self._changed:
+                            self._handled += 1
                 except (OSError, ValueError):
                     return  # sockets closed under us: close() is running
 

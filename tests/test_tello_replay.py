@@ -7,13 +7,16 @@ from __future__ import annotations
 
 import contextlib
 import threading
+import time
+from dataclasses import replace
 from collections.abc import Callable
 
 import pytest
 from fakes.clock import SteerableClock
 from fakes.loopback import LOOPBACK, free_udp_port
-from fakes.tello_replay import HANG_GUARD_S, RecordedState, Recording, TelloReplay
+from fakes.tello_replay import HANG_GUARD_S, RecordedReply, RecordedState, Recording, TelloReplay
 
+from bridges.base import CommandTimeout
 from bridges.tello_udp import TelloBackend
 from conftest import DATA
 from pose2drone.config import TelloConfig
@@ -23,19 +26,22 @@ AIRBORNE_TOF_CM = 40  # the acceptance's line: above it the range sensor shows t
 
 
 class Call:
-    """A bridge call on its own thread; when it returned on the bridge's clock, or what it raised."""
+    """A bridge call on its own thread: what and when (on the bridge's clock) it returned or raised."""
 
-    def __init__(self, call: Callable[[], None], clock: SteerableClock) -> None:
+    def __init__(self, call: Callable[[], object], clock: SteerableClock) -> None:
+        self.value: object = None
         self.returned_t: float | None = None
         self.error: BaseException | None = None
+        self.raised_t: float | None = None
+        self.started_t = clock()  # no later than the bridge starts counting its deadline
         self._done = threading.Event()
 
         def run() -> None:
             try:
-                call()
+                self.value = call()
                 self.returned_t = clock()
             except BaseException as exc:  # noqa: BLE001 - the test reads it
-                self.error = exc
+                self.error, self.raised_t = exc, clock()
             finally:
                 self._done.set()
 
@@ -57,15 +63,15 @@ def recording() -> Recording:
     return Recording.load(DATA / "tello")
 
 
-def replay_rig(recording: Recording, h_offset_cm: int = 0) -> tuple[TelloReplay, TelloBackend, SteerableClock]:
+def replay_rig(recording: Recording, h_offset_cm: int = 0, **config: object) -> tuple[TelloReplay, TelloBackend, SteerableClock]:
     clock = SteerableClock()
     clock.freeze()
     holder: list[TelloBackend] = []
-    replay = TelloReplay(recording, clock, delivered=lambda n: holder[0].states_received >= n, h_offset_cm=h_offset_cm)
+    replay = TelloReplay(recording, clock, delivered=lambda n: holder[0].datagrams_handled >= n, h_offset_cm=h_offset_cm)
     replay.state_port = free_udp_port()  # chosen once the stand-in holds its own port
-    config = TelloConfig(host=LOOPBACK, command_port=replay.port, local_host=LOOPBACK, state_port=replay.state_port,
-                         stream_video=False)  # the recording holds no streamon; the rest is the default Tello's
-    holder.append(TelloBackend(config, clock=clock))
+    tello_config = TelloConfig(host=LOOPBACK, command_port=replay.port, local_host=LOOPBACK, state_port=replay.state_port,
+                         stream_video=False, **config)  # the recording holds no streamon; the rest is the default Tello's
+    holder.append(TelloBackend(tello_config, clock=clock))
     return replay, holder[0], clock
 
 
@@ -125,3 +131,104 @@ def test_the_recorded_flight_reads_as_flown(recording: Recording, h_offset_cm: i
     assert ground_while_up == [] and air_after_touchdown == []
     assert not [s for s, t in samples if s.anchor == "command" and t.in_air]  # on the ground before takeoff
     assert flown["unrecorded"] == []  # the bridge asked nothing the real Tello was not asked
+
+
+# -- land and deadlines, on the recording ------------------------------------------------------------
+
+
+def answered_at_once(recording: Recording, command: str) -> Recording:
+    """The recording with `command` answered "ok" on arrival, as a Tello that says it before it does."""
+    return replace(recording, replies={**recording.replies, command: RecordedReply("ok", 0.0)})
+
+
+def sent_on_a_still_clock(replay: TelloReplay, backend_call: Callable[[], object], command: str,
+                          clock: SteerableClock) -> Call:  # fmt: skip
+    """Starts the call and waits, the clock standing, until `command` reached the stand-in: the
+    bridge's send and the stand-in's arrival then share one instant, so deadlines are exact."""
+    replay.play_until(lambda: clock() >= replay.received[-1][0] + 0.2)  # past the quiet gap
+    seen = len([text for _, text in replay.received if text == command])
+    call = Call(backend_call, clock)
+    deadline = time.monotonic() + HANG_GUARD_S
+    while len([text for _, text in replay.received if text == command]) == seen:
+        assert time.monotonic() < deadline, f"{command} never went"
+        time.sleep(0.001)
+    return call
+
+
+def connected_in_the_air(replay: TelloReplay, backend: TelloBackend, clock: SteerableClock) -> None:
+    connect = Call(backend.connect, clock)
+    replay.play_until(connect.done)
+    connect.result()
+    takeoff = Call(backend.takeoff, clock)
+    replay.play_until(takeoff.done)
+    takeoff.result()
+    replay.play_until(lambda: replay.played[-1][1].anchor == "takeoff" and replay.waiting())
+
+
+def test_a_land_answered_ok_at_once_in_the_air_returns_only_at_touchdown(recording: Recording) -> None:
+    replay, backend, clock = replay_rig(answered_at_once(recording, "land"))
+    before_touchdown, touchdown = recording.states[touchdown_index(recording) - 1: touchdown_index(recording) + 1]
+    with replay, contextlib.closing(backend):
+        connected_in_the_air(replay, backend, clock)
+        land = Call(backend.land, clock)
+        replay.play_until(lambda: replay.played[-1][1] is before_touchdown)
+        assert not land.done() and backend.telemetry().in_air  # "ok" long since, the range still high
+        replay.play_until(land.done)
+        returned_t = land.result()
+    ok_t = replay.arrival("land")
+    touchdown_t = next(t for t, s in replay.played if s is touchdown)
+    assert ok_t is not None and touchdown_t - ok_t > 1.0  # the "ok" came seconds before touchdown
+    assert returned_t >= touchdown_t
+
+
+def test_a_land_answered_ok_at_once_that_never_touches_down_fails_at_its_deadline(recording: Recording) -> None:
+    """The recording cut in the descent: the Tello keeps sending its last state, still 1 m up."""
+    first_land = next(i for i, s in enumerate(recording.states) if s.anchor == "land")
+    cut = replace(answered_at_once(recording, "land"), states=recording.states[: first_land + 3])
+    assert cut.states[-1].field("tof") > AIRBORNE_TOF_CM
+    timeout_s = 10.0  # longer than the recorded takeoff's 8.7 s, which uses the same window
+    replay, backend, clock = replay_rig(cut, motion_timeout_s=timeout_s, retries=0)
+    with replay, contextlib.closing(backend):
+        connected_in_the_air(replay, backend, clock)
+        land = Call(backend.land, clock)
+        replay.play_until(land.done)
+        with pytest.raises(CommandTimeout, match="land: not confirmed by the state stream"):
+            land.result()
+        assert backend.telemetry().in_air
+    assert land.raised_t is not None and land.raised_t >= land.started_t + timeout_s  # one deadline, from the call
+    assert [text for _, text in replay.received].count("land") == 1  # after its "ok", no second land
+
+
+@pytest.mark.parametrize("margin_s", [-0.001, 0.001])
+def test_a_reply_a_millisecond_past_its_deadline_is_late_and_never_the_answer(recording: Recording,
+                                                                             margin_s: float) -> None:  # fmt: skip
+    """`command` is answered after its recorded 29 ms; its window closes 1 ms before or after."""
+    delay_s = recording.replies["command"].delay_s
+    replay, backend, clock = replay_rig(recording, command_timeout_s=delay_s + margin_s, retries=0)
+    with replay, contextlib.closing(backend):
+        connect = Call(backend.connect, clock)  # connect_timeout_s: the default's 2 s
+        replay.play_until(connect.done)
+        connect.result()
+        query = sent_on_a_still_clock(replay, lambda: backend.query("command"), "command", clock)
+        replay.play_until(query.done)
+        if margin_s > 0:
+            query.result()
+            assert query.value == "ok" and "late_reply" not in backend.drops()
+            return
+        with pytest.raises(CommandTimeout):
+            query.result()
+        replay.play_until(lambda: backend.drops().get("late_reply") == 1)
+
+
+def test_the_recorded_takeoff_ok_a_millisecond_late_is_dropped_and_the_state_decides(recording: Recording) -> None:
+    delay_s = recording.replies["takeoff"].delay_s
+    replay, backend, clock = replay_rig(recording, motion_timeout_s=delay_s - 0.001, retries=0)
+    with replay, contextlib.closing(backend):
+        connect = Call(backend.connect, clock)
+        replay.play_until(connect.done)
+        connect.result()
+        takeoff = sent_on_a_still_clock(replay, backend.takeoff, "takeoff", clock)
+        replay.play_until(takeoff.done)
+        takeoff.result()  # at its deadline the state shows it up: done, without its "ok"
+        replay.play_until(lambda: backend.drops().get("late_reply") == 1)
+        assert backend.telemetry().in_air

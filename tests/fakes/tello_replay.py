@@ -10,8 +10,8 @@ between two of those than the pilot did, the last state string repeats at the re
 as a Tello keeps sending its state. A command the recording does not hold gets no reply.
 
 Time is a fake clock the stand-in steps itself (`play_until`): to each next event, which it then
-sends, and after each state string it waits until the bridge has counted it (`delivered`), so
-every state is judged at its own recorded time, however loaded the machine.
+sends, and after each datagram (a state string or a reply) it waits until the bridge has dealt
+with it (`delivered`), so each is judged at its own recorded time, however loaded the machine.
 `h_offset_cm` shifts the barometric height of every state string (a drift).
 """
 
@@ -84,7 +84,7 @@ class TelloReplay(LoopbackEndpoint):
         delivered: Callable[[int], bool],
         h_offset_cm: int = 0,
     ) -> None:
-        """delivered(n): whether the bridge has counted n state datagrams (the pacing's signal)."""
+        """delivered(n): whether the bridge has dealt with n datagrams from here (the pacing's signal)."""
         super().__init__("tello-replay", poll_s=0.005)
         self.recording = recording
         self.state_port = 0
@@ -97,7 +97,7 @@ class TelloReplay(LoopbackEndpoint):
         self._outbox: list[tuple[float, str]] = []  # (due, reply)
         self._next = 0  # the next recorded state to play
         self._last_state_t = -float("inf")
-        self._sent_states = 0
+        self._sent = 0  # datagrams sent: states and replies
         self.received: list[tuple[float, str]] = []  # (clock time, text) of every datagram
         self.unrecorded: list[str] = []  # commands the recording holds no reply for
         self.played: list[tuple[float, RecordedState]] = []  # (clock time, state) as sent
@@ -145,18 +145,22 @@ class TelloReplay(LoopbackEndpoint):
                 self._outbox = [entry for entry in self._outbox if entry[0] > reply_due]
                 for text in replies:
                     self._sock.sendto(text.encode(), client)
-                return None
-            self._clock.set(max(now, state_due))
-            self._next += recorded
-            self._last_state_t = self._clock()
-            self._sent_states += 1
-            self.played.append((self._last_state_t, state))
-            self._sock.sendto(self._shifted(state.text).encode() + b"\r\n", (client[0], self.state_port))
+                self._sent += len(replies)
+                sent: RecordedState | None = None
+            else:
+                self._clock.set(max(now, state_due))
+                self._next += recorded
+                self._last_state_t = self._clock()
+                self._sent += 1
+                self.played.append((self._last_state_t, state))
+                self._sock.sendto(self._shifted(state.text).encode() + b"\r\n", (client[0], self.state_port))
+                sent = state
+            count = self._sent
         deadline = time.monotonic() + HANG_GUARD_S
-        while not self._delivered(self._sent_states):
-            assert time.monotonic() < deadline, "replay: the bridge did not take a state string"
+        while not self._delivered(count):
+            assert time.monotonic() < deadline, "replay: the bridge did not take a datagram"
             time.sleep(0.001)
-        return state
+        return sent
 
     def _next_state(self) -> tuple[float, RecordedState, bool]:
         """The next state to send, when it is due, and whether it is the next recorded one (else
