@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import random
 import socket
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from fractions import Fraction
 from pathlib import Path
 
@@ -90,17 +90,19 @@ class LossySender:
 
 
 def stream_through(
-    source: TelloVideoSource, units: Sequence[bytes], timeout_s: float = 2.0
-) -> list[Frame]:
-    """Sends each access unit and reads the picture it yields; frames[i] comes from units[i].
-    The stream must start with a keyframe. Fails if a picture is missing or late: the source
-    must close a picture as soon as the next one starts."""
+    source: TelloVideoSource, units: Sequence[bytes], timeout_s: float = 2.0,
+    split: Callable[[bytes], list[bytes]] = to_datagrams,
+) -> list[Frame]:  # fmt: skip
+    """Sends each access unit (cut into datagrams by `split`) and reads the picture it yields;
+    frames[i] comes from units[i]. The stream must start with a keyframe. Fails if a picture is
+    missing or late: the source must close a picture as soon as the next one starts."""
     first = source.stats().frames_decoded
     sender = LossySender(source.address)
     frames = []
     try:
         for i, unit in enumerate(units):
-            sender.send_unit(unit)
+            for datagram in split(unit):
+                sender.send(datagram)
             if i > 0:
                 frames.append(_expect(source, first + i - 1, timeout_s))
         sender.send(ACCESS_UNIT_DELIMITER)

@@ -48,5 +48,6 @@ def test_damaged_real_stream_never_raises(flips: list[tuple[int, int]], size: in
 
 
 def test_a_noise_flood_resets_the_decoder_instead_of_growing() -> None:
-    decoder = feed_all([bytes([0x5A]) * DATAGRAM_BYTES] * 40)
+    # After the stream's first SPS: before it, nothing reaches the parser to grow.
+    decoder = feed_all([real_stream()[:DATAGRAM_BYTES]] + [bytes([0x5A]) * DATAGRAM_BYTES] * 40)
     assert decoder.decoder_resets >= 1

@@ -161,6 +161,7 @@ def test_decoder_waits_for_the_first_keyframe(units):
 
 def test_decoder_survives_a_noise_flood(photos, units):
     decoder = TelloStreamDecoder(max_pending_bytes=100_000)
+    decoder.feed(to_datagrams(units[0])[0])  # mid-stream: before its first SPS nothing is parsed
     for _ in range(200):
         assert decoder.feed(b"\xff" * 1460) == []
     assert decoder.decoder_resets >= 1

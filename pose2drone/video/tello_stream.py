@@ -7,6 +7,10 @@ byte stream whatever the datagram boundaries, and its decoder conceals damage an
 again at the next keyframe. The pictures it flags as corrupt are dropped and counted; it flags
 only some, so a lossy link still yields smeared pictures. No method raises on bad input.
 
+A stream joined midway (the app started after `streamon`, or a decoder reset) begins with
+P-slices whose parameter sets and references never came: nothing reaches the codec before the
+first SPS, so waiting for it is neither an error nor a concealed picture.
+
 Latency: the parser closes a picture when the next one starts, so a picture is decoded when the
 first datagram of the following one arrives (one frame interval, 33 ms at 30 fps). Closing it at
 the end of a chunk run would save that, but a run may end between two slices of one picture.
@@ -20,6 +24,8 @@ import numpy as np
 from pose2drone.config import VideoConfig
 
 _START_CODES = (b"\x00\x00\x01", b"\x00\x00\x00\x01")
+_START_CODE = _START_CODES[0]  # the 4-byte one ends in it
+_SPS = 7  # nal_unit_type of a sequence parameter set (ITU-T H.264, table 7-1)
 
 
 class TelloStreamDecoder:
@@ -35,6 +41,8 @@ class TelloStreamDecoder:
         self._codec = _new_decoder()
         self._pending_bytes = 0
         self._run_starts = True
+        self._synced = False  # an SPS has reached the codec since it was made
+        self._carry = b""  # before that, the tail of the last datagram: a start code may straddle two
         self.datagrams_received = 0
         self.datagrams_bad = 0
         self.datagrams_oversized = 0
@@ -56,7 +64,19 @@ class TelloStreamDecoder:
         if self._run_starts and not datagram.startswith(_START_CODES):
             self.datagrams_bad += 1
         self._run_starts = len(datagram) < self._datagram_bytes
-        return self._decode(self._parse(datagram))
+        data = datagram if self._synced else self._from_first_sps(datagram)
+        return self._decode(self._parse(data)) if data else []
+
+    def _from_first_sps(self, datagram: bytes) -> bytes:
+        data = self._carry + datagram
+        at = data.find(_START_CODE)
+        while 0 <= at < len(data) - len(_START_CODE):
+            if data[at + len(_START_CODE)] & 0x1F == _SPS:
+                self._synced, self._carry = True, b""
+                return data[at:]
+            at = data.find(_START_CODE, at + 1)
+        self._carry = data[-(len(_START_CODE)) :]
+        return b""
 
     def _parse(self, data: bytes) -> list[av.Packet]:
         try:
@@ -88,6 +108,7 @@ class TelloStreamDecoder:
         """Drop everything buffered; decoding resumes at the next parameter sets and keyframe."""
         self._codec = _new_decoder()
         self._pending_bytes = 0
+        self._synced, self._carry = False, b""
         self.decoder_resets += 1
 
 
