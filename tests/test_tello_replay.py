@@ -19,8 +19,11 @@ from fakes.tello_replay import HANG_GUARD_S, RecordedReply, RecordedState, Recor
 from bridges.base import CommandTimeout
 from bridges.tello_udp import TelloBackend
 from conftest import DATA
-from pose2drone.config import TelloConfig
-from pose2drone.types import Telemetry
+from pose2drone.app.loop import ControlOutput, Loop
+from pose2drone.config import Config, TelloConfig
+from pose2drone.control.modes import Command, Key, Mode
+from pose2drone.control.safety import Action
+from pose2drone.types import GestureEvent, Observation, Telemetry
 
 AIRBORNE_TOF_CM = 40  # the acceptance's line: above it the range sensor shows the drone up
 
@@ -232,3 +235,43 @@ def test_the_recorded_takeoff_ok_a_millisecond_late_is_dropped_and_the_state_dec
         takeoff.result()  # at its deadline the state shows it up: done, without its "ok"
         replay.play_until(lambda: backend.drops().get("late_reply") == 1)
         assert backend.telemetry().in_air
+
+
+# -- the whole loop, mid-flight, on a drifted barometer ----------------------------------------------
+
+
+def test_a_drifted_barometer_mid_flight_lets_the_maneuver_and_follower_carry_on_and_admits_no_takeoff(
+    recording: Recording,
+) -> None:
+    """h at -100 cm all through the hover: the old rule (flying exactly when h > 0) read landed,
+    and the loop then dropped the maneuver and the follower, hovered, and admitted a takeoff."""
+    replay, backend, clock = replay_rig(recording, h_offset_cm=-100)
+    carried: list[Command] = []
+    loop = Loop(Config(), backend, mode=Mode.FOLLOW_GESTURE, carry=carried.append)
+    ticks: list[tuple[RecordedState, ControlOutput, Telemetry]] = []
+
+    def tick(state: RecordedState) -> None:
+        t = clock()
+        gesture = GestureEvent("Cw", t) if not ticks else None  # shown once, at the first tick aloft
+        user = Observation(t, offset_x=0.15, offset_y=0.0, distance_cm=200.0, gesture=gesture)
+        keys = [Key.TAKEOFF] if len(ticks) == 40 else []
+        out, telemetry = loop.tick(t, user, keys)
+        ticks.append((state, out, telemetry))
+
+    with replay, contextlib.closing(backend):
+        connect = Call(backend.connect, clock)
+        replay.play_until(connect.done)
+        connect.result()
+        takeoff = Call(backend.takeoff, clock)
+        replay.play_until(takeoff.done)
+        takeoff.result()
+        replay.play_until(lambda: replay.played[-1][1].anchor == "takeoff" and replay.waiting(), tick)
+    assert len(ticks) > 50 and all(s.field("h") - 100 < 0 for s, _, _ in ticks)  # all below zero
+    assert all(tel.in_air for _, _, tel in ticks)  # so the recorder never sees "landed" either
+    assert all(out.action is Action.FLY for _, out, _ in ticks), {out.reason for _, out, _ in ticks}
+    flying = [out.maneuver for _, out, _ in ticks]
+    turned = flying.index(None)  # the quarter turn ran to its own end, then the follower flies
+    assert turned > 10 and set(flying[:turned]) == {"Cw"} and set(flying[turned:]) == {None}
+    assert all(out.requested.yaw_rate_dps > 0 for _, out, _ in ticks[turned:])  # towards the user, right
+    refused = [out.refused for _, out, _ in ticks if out.refused]
+    assert refused == ["takeoff refused: already in the air"] and carried == []
