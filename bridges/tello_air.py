@@ -22,7 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 # Ten times the 10 cm the sensor reads on the ground would be a hover; four times is clearly off
-# it (the recording passes 40 cm 0.3 s into the climb and again 0.2 s before touchdown).
+# it (the recording passes 40 cm 0.3 s into the climb and again 0.8 s before touchdown).
 AIRBORNE_TOF_CM = 40.0
 # The recorded descent reads 20, 17, 13, then 10 at rest (a sample each 0.1 s): touchdown is the
 # ground reading, with 2 cm for a sensor that rests a little higher.
