@@ -1,7 +1,9 @@
 """A real Tello's recorded flight (../shared/data/tello/) replayed to TelloBackend on loopback:
 takeoff confirmed at its recorded "ok", in the air at every sample the range sensor shows it up,
 the landing confirmed at touchdown, battery and height as recorded; also with the barometric
-height drifted by -100 cm, which the old rule (flying exactly when h > 0) read as landed."""
+height drifted by -100 cm, which the old rule (flying exactly when h > 0) read as landed, and
+through the whole loop mid-flight. Then the recording bent into faults: a land answered "ok"
+at once, a descent that never ends, replies a millisecond past their deadline (docs/tello.md)."""
 
 from __future__ import annotations
 
