@@ -68,14 +68,17 @@ def recording() -> Recording:
     return Recording.load(DATA / "tello")
 
 
-def replay_rig(recording: Recording, h_offset_cm: int = 0, **config: object) -> tuple[TelloReplay, TelloBackend, SteerableClock]:
+def replay_rig(recording: Recording, h_offset_cm: int = 0,
+               **config: object) -> tuple[TelloReplay, TelloBackend, SteerableClock]:  # fmt: skip
+    """config: TelloConfig fields over the default Tello's (the recording holds no streamon)."""
     clock = SteerableClock()
     clock.freeze()
     holder: list[TelloBackend] = []
-    replay = TelloReplay(recording, clock, delivered=lambda n: holder[0].datagrams_handled >= n, h_offset_cm=h_offset_cm)
+    replay = TelloReplay(recording, clock, delivered=lambda n: holder[0].datagrams_handled >= n,
+                         h_offset_cm=h_offset_cm)  # fmt: skip
     replay.state_port = free_udp_port()  # chosen once the stand-in holds its own port
-    tello_config = TelloConfig(host=LOOPBACK, command_port=replay.port, local_host=LOOPBACK, state_port=replay.state_port,
-                         stream_video=False, **config)  # the recording holds no streamon; the rest is the default Tello's
+    tello_config = TelloConfig(host=LOOPBACK, command_port=replay.port, local_host=LOOPBACK,
+                               state_port=replay.state_port, stream_video=False, **config)  # type: ignore[arg-type]
     holder.append(TelloBackend(tello_config, clock=clock))
     return replay, holder[0], clock
 
@@ -160,13 +163,22 @@ def sent_on_a_still_clock(replay: TelloReplay, backend_call: Callable[[], object
     return call
 
 
-def connected_in_the_air(replay: TelloReplay, backend: TelloBackend, clock: SteerableClock) -> None:
+def taken_off(replay: TelloReplay, backend: TelloBackend, clock: SteerableClock) -> None:
+    """Connected, and the takeoff confirmed at its recorded "ok", the clock standing there: the
+    recording's hover lies ahead whatever the machine's load (a replay stepped on while the call
+    was returning could play it all)."""
     connect = Call(backend.connect, clock)
     replay.play_until(connect.done)
     connect.result()
     takeoff = Call(backend.takeoff, clock)
-    replay.play_until(takeoff.done)
+    delay_s = replay.recording.replies["takeoff"].delay_s
+    # Up to the "ok", sent and handled: from there the call returns without the clock moving.
+    replay.play_until(lambda: (sent_t := replay.arrival("takeoff")) is not None and clock() >= sent_t + delay_s)
     takeoff.result()
+
+
+def connected_in_the_air(replay: TelloReplay, backend: TelloBackend, clock: SteerableClock) -> None:
+    taken_off(replay, backend, clock)
     replay.play_until(lambda: replay.played[-1][1].anchor == "takeoff" and replay.waiting())
 
 
@@ -261,12 +273,7 @@ def test_a_drifted_barometer_mid_flight_lets_the_maneuver_and_follower_carry_on_
         ticks.append((state, out, telemetry))
 
     with replay, contextlib.closing(backend):
-        connect = Call(backend.connect, clock)
-        replay.play_until(connect.done)
-        connect.result()
-        takeoff = Call(backend.takeoff, clock)
-        replay.play_until(takeoff.done)
-        takeoff.result()
+        taken_off(replay, backend, clock)
         replay.play_until(lambda: replay.played[-1][1].anchor == "takeoff" and replay.waiting(), tick)
     assert len(ticks) > 50 and all(s.field("h") - 100 < 0 for s, _, _ in ticks)  # all below zero
     assert all(tel.in_air for _, _, tel in ticks)  # so the recorder never sees "landed" either
