@@ -14,9 +14,6 @@ FAKES = Path(__file__).parent / "fakes"
 # the bridges themselves. They are where bridge and fake meet, so they may import both.
 RIGS = frozenset({"harnesses.py", "garbage.py"})
 ALLOWED = frozenset({"pose2drone.types"})
-# The Tello half of issue 24 (branch tello) takes RC_LIMIT and FullScale out of the fake Tello;
-# strict, so this mark fails the day that lands and must go with it.
-PENDING = {"fake_tello.py": "fake Tello still imports bridges.tello_protocol (issue 24, Tello half)"}
 
 
 def imported_modules(source: str) -> set[str]:
@@ -39,8 +36,7 @@ def fake_modules() -> list[pytest.param]:
     for path in sorted(FAKES.glob("*.py")):
         if path.name in RIGS:
             continue
-        marks = [pytest.mark.xfail(strict=True, reason=PENDING[path.name])] if path.name in PENDING else []
-        params.append(pytest.param(path, id=path.name, marks=marks))
+        params.append(pytest.param(path, id=path.name))
     return params
 
 
