@@ -84,3 +84,24 @@ def test_a_frame_without_distance_updates_the_head_only() -> None:
     f.update(0.1, -0.05, None, 0.0)
     e = f.estimate(0.0)
     assert math.isnan(e.distance_cm) and abs(e.offset_x - 0.1) < 1e-6
+
+
+def step_response(smoother: SetpointSmoother, step: float, on_s: float, off_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Forward through a step of `step` held on_s, then released for off_s: (while held, after)."""
+    held = [smoother.smooth(Setpoint(forward=step, t=k * DT)).forward for k in range(int(on_s / DT))]
+    start = len(held)
+    after = [smoother.smooth(Setpoint(forward=0.0, t=(start + k) * DT)).forward for k in range(int(off_s / DT))]
+    return np.array(held), np.array(after)
+
+
+def test_a_step_is_never_overshot_and_its_release_never_reverses() -> None:
+    held, after = step_response(SetpointSmoother(SmootherConfig()), 0.5, 3.0, 3.0)
+    assert held.max() <= 0.51 and held[-1] > 0.49  # reached, within 2%
+    assert after.min() >= 0.0 and after[-1] < 0.01
+
+
+def test_an_axis_not_asked_to_move_stays_still_while_another_steps() -> None:
+    smoother = SetpointSmoother(SmootherConfig())
+    outs = [smoother.smooth(Setpoint(forward=0.5 if k < 60 else -0.5, right=0.2, t=k * DT)) for k in range(150)]
+    assert all(o.right >= 0.0 and o.right <= 0.2 * 1.02 for o in outs)
+    assert min(o.forward for o in outs) >= -0.51  # the reversal asked for, not past it

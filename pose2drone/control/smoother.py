@@ -13,18 +13,23 @@ from pose2drone.types import Setpoint
 
 class SetpointSmoother:
     """Between the controller and the supervisor: each axis through a constant-velocity filter,
-    so steps become ramps and frame-to-frame jitter is removed. A hover in goes through too: the
-    supervisor, not the smoother, is what makes a stop exact."""
+    so steps become ramps and frame-to-frame jitter is removed. That filter alone overshoots a
+    step (0.59 m/s on a 0.5 m/s step) and swings past zero on release, so each output is kept
+    between the last output and the newest request: it moves towards what is asked, never past
+    it, and never changes sign unless asked to. A hover in goes through too: the supervisor, not
+    the smoother, is what makes a stop exact."""
 
     def __init__(self, config: SmootherConfig) -> None:
         q, r = config.setpoint_process_noise, config.setpoint_measurement_noise
         self._yaw_scale = 100.0  # deg/s against m/s: one set of noise figures serves all axes
         self._filter = KinematicFilter((q,) * 4, (r,) * 4)
         self._t: float | None = None
+        self._out: np.ndarray | None = None
 
     def reset(self) -> None:
         self._filter.reset()
         self._t = None
+        self._out = None
 
     def smooth(self, setpoint: Setpoint) -> Setpoint:
         z = np.array([setpoint.forward, setpoint.right, setpoint.up, setpoint.yaw_rate_dps / self._yaw_scale])
@@ -34,7 +39,10 @@ class SetpointSmoother:
             self._filter.predict(setpoint.t - self._t)
         self._t = setpoint.t
         self._filter.update(z)
-        f, r, u, y = self._filter.values
+        out = self._filter.values if self._out is None else np.clip(
+            self._filter.values, np.minimum(self._out, z), np.maximum(self._out, z))
+        self._out = out
+        f, r, u, y = out
         return Setpoint(float(f), float(r), float(u), float(y) * self._yaw_scale, setpoint.t)
 
 
