@@ -26,6 +26,7 @@ sys.path.insert(0, str(_BENCH.parent))
 
 from pose2drone.config import Config  # noqa: E402
 from pose2drone.flightlog.replay import LoggedVehicle  # noqa: E402
+from pose2drone.runtime.command_runner import CommandRunner
 from pose2drone.runtime.loop import Loop  # noqa: E402
 from pose2drone.control.modes import Mode  # noqa: E402
 from pose2drone.control.safety import SafetySupervisor, Situation  # noqa: E402
@@ -55,7 +56,8 @@ def time_supervisor(steps: int) -> list[float]:
 
 
 def time_control_step(steps: int) -> list[float]:
-    loop = Loop(Config(), LoggedVehicle(), Mode.FOLLOW_GESTURE)
+    vehicle = LoggedVehicle()
+    loop = Loop(Config(), vehicle, CommandRunner(vehicle), Mode.FOLLOW_GESTURE)  # decide() only
     samples = []
     for k in range(steps):
         t = k * DT

@@ -69,6 +69,10 @@ class Backend(Protocol):
         CommandInterrupted, and no command asked before or after it (takeoff, arm, mode, land)
         leaves the machine afterwards: the latch is checked as each datagram or message is sent."""
 
+    def cancel(self) -> None:
+        """Abandon the command in progress, if any: its call raises CommandInterrupted at once.
+        Sends nothing and latches nothing, so a land asked next reaches the vehicle at once."""
+
     def hold(self) -> None:
         """Hover in place: the streamed setpoint becomes zero."""
 
@@ -115,6 +119,9 @@ class BackendBase(abc.ABC):
 
     @abc.abstractmethod
     def emergency(self) -> None: ...
+
+    @abc.abstractmethod
+    def cancel(self) -> None: ...
 
     @abc.abstractmethod
     def send(self, setpoint: Setpoint) -> None: ...

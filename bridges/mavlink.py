@@ -154,6 +154,11 @@ class MavlinkBackend(BackendBase):
         log.warning("mavlink: emergency force-disarm sent")
         self._command("emergency disarm", mav.MAV_CMD_COMPONENT_ARM_DISARM, params)
 
+    def cancel(self) -> None:
+        """Minimal for now (the bridge's own cancel replaces it): the command in progress runs on
+        to its reply or its deadline; nothing is sent and nothing latched."""
+        log.info("mavlink: cancel asked; the command in progress runs to its end")
+
     def send(self, setpoint: Setpoint) -> None:
         self._require_open()
         with self._lock:

@@ -182,6 +182,11 @@ class TelloBackend(BackendBase):
             self._last_sent_t = self._clock()
         log.warning("tello: emergency sent, motors stop")
 
+    def cancel(self) -> None:
+        """Minimal for now (the bridge's own cancel replaces it): the command in progress runs on
+        to its reply or its deadline; nothing is sent and nothing latched."""
+        log.info("tello: cancel asked; the command in progress runs to its end")
+
     def send(self, setpoint: Setpoint) -> None:
         self._require_open()
         self._stream.update(setpoint)

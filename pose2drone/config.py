@@ -531,6 +531,14 @@ class SafetyConfig(Section):
     battery_floor_pct: float = setting(15.0, between(0, 100))
     # A takeoff needs a camera frame captured at most this long ago: nobody flies blind.
     takeoff_frame_max_age_s: float = setting(1.0, POSITIVE)
+    # A land the vehicle refuses is asked again this long after, with a warning each time it is
+    # refused (docs/safety.md, "A land that fails").
+    land_retry_s: float = setting(2.0, POSITIVE)
+    # After this many refusals the escalation below: "retry" hovers and keeps asking (a motors-off
+    # drops the vehicle on whoever stands under it; a plain hover gives the land up), "hover"
+    # stops asking and hands the vehicle back to the operator, "emergency" stops the motors.
+    land_attempts: int = setting(3, at_least(1))
+    on_land_refused: str = setting("retry", one_of("retry", "hover", "emergency"))
 
     def check(self) -> None:
         if self.user_lost_hover_s > self.user_lost_land_s:

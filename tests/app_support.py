@@ -64,6 +64,10 @@ class SpyBackend:
         self._note("emergency")
         self.inner.emergency()
 
+    def cancel(self) -> None:
+        self._note("cancel")
+        self.inner.cancel()
+
     def hold(self) -> None:
         self._note("hold")
         self.inner.hold()

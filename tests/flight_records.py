@@ -13,6 +13,7 @@ from pose2drone.flightlog.writer import FlightLog
 from pose2drone.runtime.records import Distance, Event, FrameRecord, TickRecord
 from pose2drone.config import Config
 from pose2drone.flightlog.replay import LoggedVehicle
+from pose2drone.runtime.command_runner import CommandRunner
 from pose2drone.runtime.loop import Loop
 from pose2drone.control.modes import Key, Mode
 from pose2drone.types import Box, GestureEvent, IdentityState, Observation, Skeleton, Telemetry, User
@@ -67,7 +68,8 @@ def _telemetry(i: int, t: float) -> Telemetry:
 def simulated_flight(config: Config | None = None) -> Flight:
     config = config or Config()
     rng = np.random.default_rng(3)
-    loop = Loop(config, LoggedVehicle(), START_MODE)
+    vehicle = LoggedVehicle()
+    loop = Loop(config, vehicle, CommandRunner(vehicle), START_MODE)  # decide() only: the runner is never asked
     frames: list[FrameRecord] = []
     ticks: list[TickRecord] = []
     events = [Event(T0, "start", "synthetic flight", {"source": "test"})]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pose2drone.config import Config
 from pose2drone.flightlog.replay import LoggedVehicle
+from pose2drone.runtime.command_runner import CommandRunner
 from pose2drone.runtime.loop import Loop
 from pose2drone.control.modes import Command, Key, Mode
 from pose2drone.control.safety import Action
@@ -15,7 +16,8 @@ GROUNDED = Telemetry(battery_pct=80.0, height_m=0.0, armed=False, in_air=False, 
 
 
 def loop_in(mode: Mode) -> Loop:
-    return Loop(Config(), LoggedVehicle(), mode)
+    vehicle = LoggedVehicle()
+    return Loop(Config(), vehicle, CommandRunner(vehicle), mode)  # decide() only: the runner is never asked
 
 
 class Driver:

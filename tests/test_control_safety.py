@@ -1,15 +1,16 @@
-"""The safety supervisor against a fake clock: watchdogs, clamps, limits, emergency from every state,
-and its verdict on every command."""
+"""The safety supervisor against a fake clock: watchdogs, clamps (the horizontal speed as a vector,
+no climb at an unknown height), limits, the commander's phases, and its judgement of a takeoff."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
 
 from pose2drone.config import SafetyConfig
-from pose2drone.control.modes import Command
-from pose2drone.control.safety import Action, SafetySupervisor, Situation, Verdict
+from pose2drone.control.commander import Phase, Request
+from pose2drone.control.safety import Action, SafetySupervisor, Situation
 from pose2drone.types import Setpoint, Telemetry
 
 FLYING = Telemetry(battery_pct=80.0, height_m=1.5, armed=True, in_air=True, link_alive=True, vehicle="fake")
@@ -56,23 +57,14 @@ def test_user_lost_hovers_after_3_s_and_lands_after_20_s(lost_s: float, action: 
         assert d.setpoint.is_zero and "user lost" in d.reason
 
 
-def test_landing_latches_until_the_vehicle_is_down_and_is_commanded_once() -> None:
+def test_a_lost_user_asks_the_commander_to_land_and_the_landing_phase_hovers_without_asking_again() -> None:
     supervisor = SafetySupervisor(SafetyConfig())
     first = supervisor.decide(MOVE, situation(100.0, user_t=50.0))
-    assert first.action is Action.LAND and first.command is Command.LAND
-    again = supervisor.decide(MOVE, situation(101.0))  # the user is back: still landing, no second land
-    assert again.action is Action.LAND and again.command is None
-    assert supervisor.admit(Command.TAKEOFF, situation(101.5)).refusal == "landing in progress"
-    supervisor.decide(MOVE, situation(102.0, telemetry=GROUNDED))  # down
-    assert supervisor.admit(Command.TAKEOFF, situation(102.5, telemetry=GROUNDED)).command is Command.TAKEOFF
-    assert flies(supervisor.decide(MOVE, situation(103.0)))
-
-
-def test_an_operators_land_is_not_followed_by_the_supervisors_own() -> None:
-    supervisor = SafetySupervisor(SafetyConfig())
-    assert supervisor.admit(Command.LAND, situation(99.0)).command is Command.LAND
-    d = supervisor.decide(MOVE, situation(100.0, user_t=50.0))
-    assert d.action is Action.LAND and d.command is None
+    assert first.action is Action.LAND and first.land is Request.USER_LOST_LAND and first.setpoint.is_zero
+    landing = dataclasses.replace(situation(101.0), phase=Phase.LANDING)  # the user is back: still landing
+    again = supervisor.decide(MOVE, landing)
+    assert again.action is Action.LAND and again.land is None and again.setpoint.is_zero
+    assert flies(supervisor.decide(MOVE, situation(103.0)))  # in the air again (the commander's word)
 
 
 @pytest.mark.parametrize(("telemetry", "frame_age_s", "why"), [
@@ -80,23 +72,13 @@ def test_an_operators_land_is_not_followed_by_the_supervisors_own() -> None:
     (Telemetry(80.0, 0.0, False, False, False), 0.0, "no link to the vehicle"),
     (GROUNDED, None, "no camera frame yet"),
     (GROUNDED, 1.5, "the newest camera frame is 1.5 s old"),
-    (FLYING, 0.0, "already in the air"),
+    (GROUNDED, 0.0, None),
 ])
-def test_takeoff_is_refused_with_its_reason(telemetry: Telemetry, frame_age_s: float | None, why: str) -> None:
+def test_takeoff_is_judged_on_battery_link_and_camera(telemetry: Telemetry, frame_age_s: float | None,
+                                                     why: str | None) -> None:
     frame_t = None if frame_age_s is None else 10.0 - frame_age_s
-    verdict = SafetySupervisor(SafetyConfig()).admit(Command.TAKEOFF, Situation(10.0, telemetry, False, None, None, frame_t))
-    assert verdict == Verdict(None, why)
-
-
-def test_takeoff_passes_on_the_ground_with_a_fresh_frame_and_land_and_emergency_always_pass() -> None:
-    supervisor = SafetySupervisor(SafetyConfig())
-    assert supervisor.admit(Command.TAKEOFF, situation(1.0, telemetry=GROUNDED)).command is Command.TAKEOFF
-    supervisor.emergency()
-    refused = supervisor.admit(Command.TAKEOFF, situation(2.0, telemetry=GROUNDED))
-    assert refused.command is None and "emergency" in (refused.refusal or "")
-    nothing = Telemetry(float("nan"), float("nan"), False, False, False)
-    for command in (Command.LAND, Command.QUIT, Command.EMERGENCY):
-        assert supervisor.admit(command, Situation(3.0, nothing, True, None, None, None)).command is command
+    situation_now = Situation(10.0, telemetry, False, None, None, frame_t, Phase.GROUND)
+    assert SafetySupervisor(SafetyConfig()).takeoff_refusal(situation_now) == why
 
 
 def test_watchdogs_follow_the_configured_timings() -> None:
@@ -155,6 +137,28 @@ def test_height_ceiling_stops_climbing_but_not_descending() -> None:
     assert supervisor.decide(Setpoint(up=-0.5), situation(1.0, telemetry=high)).setpoint.up == -0.5
 
 
+def test_an_unknown_height_is_no_room_to_climb() -> None:
+    unknown = dataclasses.replace(FLYING, height_m=math.nan)
+    d = SafetySupervisor(SafetyConfig()).decide(Setpoint(up=0.8, forward=0.2), situation(1.0, telemetry=unknown))
+    assert d.action is Action.FLY and d.setpoint.up == 0.0 and d.setpoint.forward == 0.2
+    assert SafetySupervisor(SafetyConfig()).decide(Setpoint(up=-0.3), situation(1.0, telemetry=unknown)).setpoint.up == -0.3
+
+
+@pytest.mark.parametrize("bearing_deg", [0.0, 30.0, 45.0, 135.0, 200.0, 315.0])
+def test_the_horizontal_speed_is_clamped_as_a_vector(bearing_deg: float) -> None:
+    limit = SafetyConfig().max_horizontal_mps
+    forward, right = 5.0 * math.cos(math.radians(bearing_deg)), 5.0 * math.sin(math.radians(bearing_deg))
+    d = SafetySupervisor(SafetyConfig()).decide(Setpoint(forward, right), situation(1.0))
+    assert math.hypot(d.setpoint.forward, d.setpoint.right) == pytest.approx(limit, rel=1e-12)
+    assert math.atan2(d.setpoint.right, d.setpoint.forward) == pytest.approx(math.atan2(right, forward))
+
+
+def test_a_diagonal_at_the_limit_stays_under_it() -> None:
+    limit = SafetyConfig().max_horizontal_mps
+    d = SafetySupervisor(SafetyConfig()).decide(Setpoint(limit, limit), situation(1.0))
+    assert math.hypot(d.setpoint.forward, d.setpoint.right) <= limit + 1e-12
+
+
 def _state_grounded(s: SafetySupervisor) -> Situation:
     return situation(1.0, telemetry=GROUNDED)
 
@@ -171,28 +175,23 @@ def _state_user_lost(s: SafetySupervisor) -> Situation:
     return situation(10.0, user_t=5.0)
 
 
-def _state_landing(s: SafetySupervisor) -> Situation:
-    s.decide(MOVE, situation(30.0, user_t=0.0))
-    return situation(31.0)
-
-
 def _state_manual(s: SafetySupervisor) -> Situation:
     return situation(1.0, autonomous=False)
 
 
 @pytest.mark.parametrize("state", [_state_grounded, _state_flying, _state_stale_hover, _state_user_lost,
-                                   _state_landing, _state_manual])
-def test_emergency_from_every_state_stops_and_latches(state) -> None:  # type: ignore[no-untyped-def]
+                                   _state_manual])
+def test_the_emergency_phase_stops_everything_in_every_state(state) -> None:  # type: ignore[no-untyped-def]
+    s = state(SafetySupervisor(SafetyConfig()))
     supervisor = SafetySupervisor(SafetyConfig())
-    s = state(supervisor)
-    supervisor.emergency()
     for t in (s.t, s.t + 1.0):
-        d = supervisor.decide(MOVE, situation(t, telemetry=s.telemetry, autonomous=s.autonomous))
-        assert d.action is Action.EMERGENCY and d.setpoint.is_zero
-    # Latched for the rest of the run, on the ground too: no takeoff ever flies again.
-    down = situation(s.t + 2.0, telemetry=GROUNDED)
-    assert supervisor.decide(MOVE, down).action is Action.EMERGENCY
-    assert supervisor.admit(Command.TAKEOFF, down).command is None
+        d = supervisor.decide(MOVE, dataclasses.replace(s, t=t, phase=Phase.EMERGENCY))
+        assert d.action is Action.EMERGENCY and d.setpoint.is_zero and d.land is None
+
+
+def test_taken_over_sends_only_zeros() -> None:
+    d = SafetySupervisor(SafetyConfig()).decide(MOVE, dataclasses.replace(situation(1.0), phase=Phase.TAKEN_OVER))
+    assert d.setpoint.is_zero and d.land is None
 
 
 def test_perception_dead_as_long_as_a_lost_user_lands() -> None:

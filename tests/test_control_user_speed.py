@@ -12,6 +12,7 @@ import pytest
 
 from pose2drone.config import Config, FeedForwardConfig
 from pose2drone.flightlog.replay import LoggedVehicle
+from pose2drone.runtime.command_runner import CommandRunner
 from pose2drone.runtime.loop import Loop
 from pose2drone.control.modes import Mode
 from pose2drone.control.user_speed import OwnOdometry, UserSpeedEstimator
@@ -28,7 +29,8 @@ def follow_walker(config: Config, speed_mps: float, walk_s: float, noise_cm: flo
     """A drone on a line behind a user who walks away at speed_mps from t = 1 s; perception late
     and noisy. The true distance at each control step."""
     rng = np.random.default_rng(5)
-    loop = Loop(config, LoggedVehicle(), Mode.FOLLOW)
+    vehicle = LoggedVehicle()
+    loop = Loop(config, vehicle, CommandRunner(vehicle), Mode.FOLLOW)  # decide() only: the runner is never asked
     drone_m, velocity, user_m = 0.0, 0.0, 2.0
     pending: list[tuple[float, Observation]] = []
     newest: Observation | None = None

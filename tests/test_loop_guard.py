@@ -16,6 +16,7 @@ from app_support import SpyBackend, wait_until
 from fault_support import ScriptedPerson
 from pose2drone.flight.flight import Flight, FlightOptions, FlightResult
 from pose2drone.flightlog.reader import read_log
+from pose2drone.runtime.command_runner import CommandRunner
 from pose2drone.runtime.loop import Loop
 from pose2drone.runtime.perception_pipeline import PerceptionPipeline
 from pose2drone.config import Config
@@ -192,7 +193,7 @@ def test_takeoff_is_refused_before_the_first_frame_on_a_low_battery_and_after_an
     app.press_and_tick("t")
     result = app.finish()
     assert app.vehicle.named("takeoff") == []
-    assert len(app.vehicle.named("land")) >= 2  # L, then Esc: never refused
+    assert len(app.vehicle.named("land")) == 1  # L on the ground passes; Esc after the emergency only quits
     assert refusals(result.log_path) == [
         "takeoff refused: no camera frame yet",
         "takeoff refused: battery 5% under the floor of 15%: charge or swap it",
@@ -232,13 +233,17 @@ def test_takeoff_without_a_link_is_refused_and_land_still_passes() -> None:
     config = Config()
     vehicle = SpyBackend(LinkDown(SimDrone(config.sim)))
     vehicle.connect()
-    loop = Loop(config, vehicle)  # type: ignore[arg-type]
+    runner = CommandRunner(vehicle)  # type: ignore[arg-type]
+    loop = Loop(config, vehicle, runner)  # type: ignore[arg-type]
+    runner.start()
     frame_t = 1.0
     out, _ = loop.tick(1.02, ScriptedPerson()(Frame(np.zeros((48, 64, 3), np.uint8), frame_t, 1), None).observation,
                        [Key.TAKEOFF])
     assert out.command is None and out.refused == "takeoff refused: no link to the vehicle"
-    assert vehicle.named("takeoff") == []
     loop.tick(1.04, None, [Key.LAND])
+    assert runner.wait_idle(WAIT_S)
+    runner.stop()
+    assert vehicle.named("takeoff") == []
     assert len(vehicle.named("land")) == 1
 
 
@@ -256,7 +261,7 @@ def test_observations_carry_the_capture_time_so_a_late_camera_is_not_acted_on(la
     vehicle.connect()
     pose = RenderedPose(ObservationNoise(), np.random.default_rng(1))
     pipeline = PerceptionPipeline(config, Templates(), None, pose=pose, clock=clock.now)
-    loop = Loop(config, vehicle, Mode.FOLLOW)
+    loop = Loop(config, vehicle, CommandRunner(vehicle), Mode.FOLLOW)  # in the air: no command asked
     outputs = []
     for k in range(150):
         now = clock.t = k / 50.0

@@ -8,6 +8,9 @@ import pytest
 
 from bridges.base import Backend, NotConnected
 from pose2drone.config import SimConfig
+from pose2drone.control.commander import Confirmation
+from pose2drone.control.modes import Command
+from pose2drone.runtime.command_runner import CommandRunner
 from pose2drone.sim.backend import SimBackend
 from pose2drone.sim.drone import DroneState, FlightPhase, SimDrone
 from pose2drone.types import Setpoint
@@ -84,7 +87,7 @@ def test_backend_honours_the_protocol_and_needs_connect() -> None:
     backend = SimBackend(SimDrone(SimConfig()))
     assert isinstance(backend, Backend)
     with pytest.raises(NotConnected):
-        backend.takeoff()
+        backend.start_takeoff()
     with pytest.raises(NotConnected):
         backend.send(Setpoint(forward=1.0))
     assert not backend.telemetry().link_alive
@@ -96,7 +99,7 @@ def test_nothing_moves_before_takeoff_then_it_flies_and_lands() -> None:
         advance(backend, 1.0)
         s = backend.drone.state
         assert (s.x, s.y, s.z) == (0.0, 0.0, 0.0) and not backend.telemetry().in_air
-        backend.takeoff()
+        backend.start_takeoff()
         advance(backend, 5.0)
         telemetry = backend.telemetry()
         assert telemetry.in_air and telemetry.armed and telemetry.height_m >= 1.0
@@ -104,14 +107,14 @@ def test_nothing_moves_before_takeoff_then_it_flies_and_lands() -> None:
         backend.send(Setpoint(forward=0.5))
         advance(backend, 2.0)
         assert backend.drone.state.x > 0.5
-        backend.land()
+        backend.start_land()
         advance(backend, 5.0)
         assert backend.drone.phase is FlightPhase.GROUNDED and not backend.telemetry().in_air
 
 
 def test_emergency_cuts_the_motors_from_any_phase() -> None:
-    for prepare in (lambda b: None, lambda b: b.takeoff(), lambda b: (b.takeoff(), advance(b, 4.0)),
-                    lambda b: (b.takeoff(), advance(b, 4.0), b.land())):
+    for prepare in (lambda b: None, lambda b: b.start_takeoff(), lambda b: (b.start_takeoff(), advance(b, 4.0)),
+                    lambda b: (b.start_takeoff(), advance(b, 4.0), b.start_land())):
         backend = SimBackend(SimDrone(SimConfig()))
         backend.connect()
         prepare(backend)
@@ -131,3 +134,51 @@ def test_a_garbled_setpoint_is_rejected_as_hover() -> None:
     backend.send("forward 1")  # type: ignore[arg-type]
     assert backend.drone.command.is_zero
     assert backend.drops() == {"rejected_setpoints": 2}
+
+
+def settle(backend: SimBackend, runner: CommandRunner) -> None:
+    """Until the runner is idle or its call waits for simulated time (an event, not a sleep)."""
+    with backend.changed:
+        assert backend.changed.wait_for(lambda: runner.idle or backend.parked, 10.0), "the runner never settled"
+
+
+def fly_for(backend: SimBackend, runner: CommandRunner, seconds: float, dt: float = 0.02) -> None:
+    for _ in range(int(round(seconds / dt))):
+        settle(backend, runner)
+        backend.advance(dt)
+    settle(backend, runner)
+
+
+def test_a_takeoff_on_the_runner_takes_simulated_time_and_a_land_supersedes_it_at_once() -> None:
+    backend = SimBackend(SimDrone(SimConfig()))
+    backend.connect()
+    runner = CommandRunner(backend)
+    runner.start()
+    runner.carry(Command.TAKEOFF)
+    fly_for(backend, runner, 0.5)
+    assert backend.parked and backend.drone.phase is FlightPhase.TAKING_OFF and runner.drain() == []
+    runner.supersede(Command.LAND)
+    settle(backend, runner)
+    [cut] = runner.drain()
+    assert (cut.command, cut.ok, cut.interrupted) == (Command.TAKEOFF, False, True)
+    assert backend.drone.phase is FlightPhase.LANDING  # no simulated time passed: the land is on its way
+    fly_for(backend, runner, 3.0)
+    assert runner.drain() == [Confirmation(Command.LAND, True)] and backend.drone.phase is FlightPhase.GROUNDED
+    runner.stop()
+
+
+def test_the_emergency_cuts_a_takeoff_short_and_nothing_is_carried_after_it() -> None:
+    backend = SimBackend(SimDrone(SimConfig()))
+    backend.connect()
+    runner = CommandRunner(backend)
+    runner.start()
+    runner.carry(Command.TAKEOFF)
+    fly_for(backend, runner, 0.5)
+    runner.emergency()
+    settle(backend, runner)
+    assert [c.interrupted for c in runner.drain()] == [True]
+    runner.carry(Command.TAKEOFF)
+    assert runner.idle
+    fly_for(backend, runner, 2.0)
+    assert backend.drone.phase is FlightPhase.OFF and backend.drone.state.z == 0.0
+    runner.stop()

@@ -56,8 +56,10 @@ from pose2drone.flight.photos import save_photo
 from pose2drone.runtime.records import Event, FrameRecord, TickRecord
 from pose2drone.flight.video_recorder import VideoRecorder, elapsed_s
 from pose2drone.flight.warning_tap import WarningTap
-from pose2drone.flight.workers import CommandRunner, PerceptionWorker
+from pose2drone.flight.workers import PerceptionWorker
+from pose2drone.runtime.command_runner import CommandRunner
 from pose2drone.config import CameraProfile, Config
+from pose2drone.control.commander import Phase, Request, Ruling, Verdict
 from pose2drone.control.modes import Command, Key, Mode
 from pose2drone.control.safety import Action
 from pose2drone.perception.identity.face import FaceEmbedder
@@ -155,7 +157,8 @@ class Flight:
         self.backend = backend or make_backend(options.backend, config, options.connect)
         self.source = source or open_source(options, config)
         camera = source_camera(options.source, config)  # the [camera] profile behind the frames
-        self.loop = Loop(config, self.backend, options.mode, carry=self._carry, camera=camera)
+        self.runner = CommandRunner(self.backend)
+        self.loop = Loop(config, self.backend, self.runner, options.mode, camera=camera)
         self.keys = KeyInbox(self._emergency_now)
         self.log = FlightLog(self.out_dir / "flight.mcap", config, self._meta())
         self._poses = poses
@@ -164,7 +167,6 @@ class Flight:
         self._finishing: list[threading.Thread] = []  # videos stopped, their files still being finished
         self.live: LiveServer | None = None
         self.warnings = WarningTap(self._on_warning)
-        self.runner = CommandRunner(self._on_command_error)
         self._telemetry: Telemetry | None = None
         self.worker = PerceptionWorker(self.source, process or default_pipeline(config, camera),
                                        lambda: self._telemetry, self._on_perceived)
@@ -180,7 +182,6 @@ class Flight:
         self._frame_times: deque[float] = deque(maxlen=60)
         self._warnings = WarningBoard()
         self._ticks = 0
-        self._quit = False
         # Headless takeoff: asked of the supervisor, like the T key, once the camera shows something.
         self._takeoff_pending = options.takeoff
         self._announce: Callable[[str], None] | None = None
@@ -224,9 +225,6 @@ class Flight:
     def _on_warning(self, text: str) -> None:
         self._warnings.add(text)
         self.log.event(Event(self.clock(), "warning", text))
-
-    def _on_command_error(self, text: str) -> None:
-        log.warning("%s", text)
 
     # --- running ------------------------------------------------------------------------------
 
@@ -306,7 +304,7 @@ class Flight:
                 next_tick = self.clock()  # late (a loaded machine): tick now, do not burst to catch up
 
     def _check_faults(self, started: float) -> None:
-        if self._taken_over():
+        if self.loop.commander.phase is Phase.TAKEN_OVER:
             raise _Stop(f"the vehicle was taken over: {self._taken_over()}", 1, hands_off=True)
         if self._interrupts:
             raise _Stop("interrupted (Ctrl-C)", 130, urgent=self._interrupts > 1)
@@ -314,7 +312,7 @@ class Flight:
             raise _Stop(self.worker.failure, 1)
         if not self._link_alive():
             raise _Stop(f"the link to the {self.options.backend} vehicle was lost", 1)
-        if self._quit and not self._airborne():
+        if self.loop.commander.quit_asked and not self._airborne():
             raise _Stop("quit (Esc)", 0)
         if self.worker.source_ended and not self.worker.is_alive():
             if not self.source.recording:
@@ -373,21 +371,8 @@ class Flight:
         fresh = newest is not None and now - newest[0].t <= self.config.safety.takeoff_frame_max_age_s
         return fresh or now - self._started_t >= self.config.app.takeoff_wait_s
 
-    def _carry(self, command: Command) -> None:
-        """A command the supervisor let through; the blocking ones on the command runner's thread."""
-        if command is Command.EMERGENCY:
-            self.backend.emergency()  # the HUD's key already sent it from its own thread; this is the tick's
-        elif command is Command.TAKEOFF:
-            self.runner.submit("takeoff", self.backend.takeoff)
-        elif command in (Command.LAND, Command.QUIT):
-            self.runner.submit("land", self.backend.land)
-            self._quit = self._quit or command is Command.QUIT
-
     def _note_output(self, out: ControlOutput, cause: str, frame: Frame | None, now: float) -> None:
-        if out.command is not None:
-            self.log.event(Event(now, "command", out.command.value, {"reason": cause}))
-        if out.refused is not None:
-            self.log.event(Event(now, "refusal", out.refused))
+        self._note_rulings(out.rulings, cause, now)
         self._photo_wanted = self._photo_wanted or out.photo
         if self._photo_wanted and frame is not None:  # before the first frame, the photo waits for it
             self._photo_wanted = False
@@ -395,6 +380,14 @@ class Flight:
             if path is not None:
                 self._photo = {"path": str(path), "t": now}
                 self.log.event(Event(now, "photo", str(path), {"frame": frame.index}))
+
+    def _note_rulings(self, rulings: tuple[Ruling, ...] | list[Ruling], cause: str, now: float) -> None:
+        """The commander's rulings in the log (the loop already told the console, and so the HUD)."""
+        for ruling in rulings:
+            if ruling.verdict is Verdict.REFUSE:
+                self.log.event(Event(now, "refusal", ruling.text))
+            elif ruling.send is not None:
+                self.log.event(Event(now, "command", ruling.send.value, {"reason": cause, "ruling": ruling.text}))
 
     def _note_changes(self, out: ControlOutput, now: float) -> None:
         last = self._last
@@ -465,9 +458,10 @@ class Flight:
         if not self._wait_for_link() or self._taken_over():
             return
         if self._airborne():
-            self.log.event(Event(self.clock(), "command", "land", {"reason": stop.reason}))
-            self.runner.submit("land", self.backend.land)
-            self._hover_while(lambda: not self.runner.wait_idle(0.0) or self._airborne(), LAND_WAIT_S)
+            ruling = self.loop.request(Request.FAULT_LAND, self.clock())
+            self._note_rulings([ruling], stop.reason, self.clock())
+            if ruling.send is Command.LAND:
+                self._hover_while(lambda: not self.runner.idle or self._airborne(), LAND_WAIT_S)
 
     def _hover(self, seconds: float) -> None:
         self._hover_while(lambda: True, seconds)
@@ -484,7 +478,7 @@ class Flight:
 
     def _hover_until_operator_lands(self) -> None:
         log.error("holding position: land with L or Space on the HUD")
-        self._hover_while(lambda: not self._quit and self._airborne(), float("inf"), operator=True)
+        self._hover_while(lambda: not self.loop.commander.quit_asked and self._airborne(), float("inf"), operator=True)
 
     def _hover_while(self, keep_going: Callable[[], bool], limit_s: float, operator: bool = False) -> None:
         """Send zero setpoints at the control rate while keep_going() and within limit_s; the HUD
@@ -498,6 +492,7 @@ class Flight:
             except BackendError as exc:
                 log.error("while stopping: %s", exc)
                 return
+            self._note_rulings(self.loop.follow(self.clock(), self._telemetry), "stopping", self.clock())
             self._log_stopping_tick(self._telemetry)
             if operator:
                 self._operator_keys()
@@ -518,9 +513,8 @@ class Flight:
 
     def _operator_keys(self) -> None:
         for key in self.keys.drain():
-            if key in (Key.LAND, Key.QUIT):
-                self.runner.submit("land", self.backend.land)
-                self._quit = True
+            if key in (Key.LAND, Key.QUIT):  # either ends the hold: the operator has the vehicle
+                self._note_rulings([self.loop.request(Request.QUIT, self.clock())], "key", self.clock())
 
     def _shutdown(self) -> None:
         self._stop_recording("the flight ended", wait=True)  # land, fault, Ctrl-C or a crash of the loop: a whole file

@@ -1,12 +1,11 @@
-"""The app's worker threads: perception on the newest frame, and the vehicle commands that block
-(takeoff, land) so that the control loop never does. Each records why it stopped."""
+"""The app's perception worker: perception on the newest frame, on a thread of its own, so that
+the control loop never waits on the camera. It records why it stopped. (The vehicle commands
+that block have theirs in runtime/command_runner.py, shared with the simulator.)"""
 
 from __future__ import annotations
 
 import logging
-import queue
 import threading
-import time
 from collections.abc import Callable
 
 from pose2drone.runtime.records import FrameRecord
@@ -63,40 +62,4 @@ class PerceptionWorker(threading.Thread):
     def stop(self, timeout: float = 2.0) -> None:
         self._stopping.set()
         self._source.close()
-        self.join(timeout)
-
-
-class CommandRunner(threading.Thread):
-    """Runs blocking vehicle calls one after another; a failure is reported, never raised."""
-
-    def __init__(self, on_error: Callable[[str], None]) -> None:
-        super().__init__(name="pose2drone-commands", daemon=True)
-        self._jobs: queue.Queue[tuple[str, Callable[[], object]] | None] = queue.Queue()
-        self._on_error = on_error
-        self._idle = threading.Event()
-        self._idle.set()
-
-    def submit(self, name: str, job: Callable[[], object]) -> None:
-        self._idle.clear()
-        self._jobs.put((name, job))
-
-    def wait_idle(self, timeout: float) -> bool:
-        return self._idle.wait(timeout)
-
-    def run(self) -> None:
-        while True:
-            item = self._jobs.get()
-            if item is None:
-                return
-            name, job = item
-            started = time.monotonic()
-            try:
-                job()
-            except Exception as exc:  # noqa: BLE001 - a refused or failed command is reported, the loop goes on
-                self._on_error(f"{name} failed after {time.monotonic() - started:.1f} s: {type(exc).__name__}: {exc}")
-            if self._jobs.empty():
-                self._idle.set()
-
-    def stop(self, timeout: float = 2.0) -> None:
-        self._jobs.put(None)
         self.join(timeout)

@@ -12,6 +12,7 @@ from typing import Any
 from bridges.base import BackendBase
 from pose2drone.flightlog.reader import TICK, LogError
 from pose2drone.flightlog.scan import FlightRecords
+from pose2drone.runtime.command_runner import CommandRunner
 from pose2drone.runtime.loop import Loop
 from pose2drone.runtime.records import observation_from_json, setpoint_json, telemetry_from_json
 from pose2drone.control.modes import Key, Mode
@@ -76,6 +77,9 @@ class LoggedVehicle(BackendBase):
     def emergency(self) -> None:
         pass
 
+    def cancel(self) -> None:
+        pass  # its calls return at once: nothing is ever in progress to abandon
+
     def send(self, setpoint: Setpoint) -> None:
         pass
 
@@ -97,7 +101,16 @@ def same_bits(logged: Any, replayed: float | None) -> bool:
 
 def replay(log: FlightRecords) -> ReplayResult:
     vehicle = LoggedVehicle()
-    loop = Loop(log.config(), vehicle, initial_mode(log))
+    runner = CommandRunner(vehicle)
+    loop = Loop(log.config(), vehicle, runner, initial_mode(log))
+    runner.start()
+    try:
+        return _replay(log, loop, vehicle)
+    finally:
+        runner.stop()
+
+
+def _replay(log: FlightRecords, loop: Loop, vehicle: LoggedVehicle) -> ReplayResult:
     mismatches, first, replayed = 0, None, 0
     for index, tick in enumerate(_ticks(log)):
         if tick.get("stopping"):

@@ -1,15 +1,22 @@
 """The closed loop on simulated time: scripted person → camera → the app's perception pipeline →
-the app's Loop (controller → smoother → supervisor) → simulator backend → vehicle, tick after
-tick. Only the clock, the camera and the vehicle are the simulator's."""
+the app's Loop (controller → smoother → supervisor, commands through the commander and the
+command runner's thread, as in the app) → simulator backend → vehicle, tick after tick. Only the
+clock, the camera and the vehicle are the simulator's.
+
+Determinism with a thread in the loop: before every tick and after every step of simulated time,
+the loop waits (on the backend's `changed` event, never a sleep) until the runner is idle or its
+call is parked waiting for simulated time, so each call starts and ends at the same tick every run."""
 
 from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from pose2drone.runtime.command_runner import CommandRunner
 from pose2drone.runtime.loop import ControlOutput, Loop
 from pose2drone.config import Config
 from pose2drone.control.modes import Key, Mode
@@ -23,6 +30,12 @@ from pose2drone.sim.script import Cue, PersonScript
 from pose2drone.types import GestureEvent, Joint, Observation, Setpoint
 
 PHYSICS_SUBSTEPS = 2
+# How long the loop waits for the runner thread to settle before it calls it a hang (a guard, not a pace).
+SETTLE_GUARD_S = 10.0
+
+
+class RunnerHung(RuntimeError):
+    """The command runner neither finished nor parked on simulated time within SETTLE_GUARD_S."""
 
 
 @dataclass(frozen=True)
@@ -57,6 +70,7 @@ class Trace:
     recognised: list[GestureEvent] = field(default_factory=list)
     executed: list[tuple[str, float]] = field(default_factory=list)  # gestures acted on: (name, t)
     cues: list[Cue] = field(default_factory=list)
+    outputs: list[ControlOutput] = field(default_factory=list)  # the loop's, tick by tick (commands, rulings)
 
     def column(self, name: str) -> np.ndarray:
         return np.array([getattr(s, name) for s in self.samples], dtype=np.float64)
@@ -73,16 +87,18 @@ def true_centring(person: Person3D, camera: PinholeCamera) -> float:
 
 class ClosedLoop:
     def __init__(self, config: Config, scenario: Scenario, distance: NoisyTruth | None = None,
-                 templates: Templates = Templates()) -> None:
+                 templates: Templates = Templates(), vehicle: Callable[[SimDrone], SimBackend] = SimBackend) -> None:
         """distance: None for the configured estimator (the shipped regression network by default);
-        templates: the users' taught gestures, read from the scripted person."""
+        templates: the users' taught gestures, read from the scripted person; vehicle: the backend
+        around the simulated drone (tests give one that refuses or reports less)."""
         self.config = config
         self.scenario = scenario
         rng = np.random.default_rng(config.sim.seed)
         camera = config.camera.for_source("sim")
         self.drone = SimDrone(config.sim, scenario.drone_start, Intrinsics.of(camera))
-        self.backend = SimBackend(self.drone)
-        self.loop = Loop(config, self.backend, camera=camera)
+        self.backend = vehicle(self.drone)
+        self.runner = CommandRunner(self.backend, changed=self.backend.changed)
+        self.loop = Loop(config, self.backend, self.runner, camera=camera)
         self.camera = SimCamera(config, rng, distance, templates=templates)
 
     def _capture(self, t: float, placement: Placement, person: Person3D, pending: deque[tuple[float, Observation]],
@@ -100,10 +116,24 @@ class ClosedLoop:
         duration = sc.duration_s if sc.duration_s is not None else sc.script.duration_s
         trace = Trace(cues=sc.script.cues)
         keys = sorted(sc.keys, key=lambda k: k[0])
+        self.backend.connect()
+        self.runner.start()
+        try:
+            self._run(trace, keys, duration, dt, frame_dt)
+        finally:
+            self.runner.stop()
+        return trace
+
+    def _settle(self) -> None:
+        with self.backend.changed:
+            if not self.backend.changed.wait_for(lambda: self.runner.idle or self.backend.parked, SETTLE_GUARD_S):
+                raise RunnerHung(f"the command runner did not settle within {SETTLE_GUARD_S:g} s")
+
+    def _run(self, trace: Trace, keys: list[tuple[float, Key]], duration: float, dt: float, frame_dt: float) -> None:
+        sc = self.scenario
         pending: deque[tuple[float, Observation]] = deque()
         newest: Observation | None = None
         next_frame = 0.0
-        self.backend.connect()
         for tick in range(int(round(duration / dt)) + 1):
             t = tick * dt
             pose = sc.script.at(t)
@@ -115,14 +145,16 @@ class ClosedLoop:
                     next_frame += frame_dt
             while pending and pending[0][0] <= t + 1e-9:
                 newest = pending.popleft()[1]
-            pressed = [key for when, key in keys if t - dt < when <= t]
+            pressed = [key for when, key in keys if t - dt + 1e-9 < when <= t + 1e-9]  # each at one tick only
+            self._settle()
             out, _ = self.loop.tick(t, newest, pressed)
+            trace.outputs.append(out)
             if out.started is not None:
                 trace.executed.append((out.started, t))
             trace.samples.append(self._sample(t, pose.placement, person, out, newest))
             for _ in range(PHYSICS_SUBSTEPS):
+                self._settle()
                 self.backend.advance(dt / PHYSICS_SUBSTEPS)
-        return trace
 
     def _sample(self, t: float, placement: Placement, person: Person3D, out: ControlOutput,
                 newest: Observation | None) -> Sample:

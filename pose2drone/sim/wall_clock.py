@@ -1,5 +1,7 @@
 """The simulated drone on the wall clock, for `fly --backend sim`: the commands layer hands it to
-the app as its vehicle (the app itself never imports the simulator)."""
+the app as its vehicle (the app itself never imports the simulator). Its takeoff and land start
+the climb or the descent and return at once (the wall clock moves only as the app calls in); the
+commander sees the vehicle up or down in the telemetry."""
 
 from __future__ import annotations
 
@@ -45,13 +47,16 @@ class WallClockSim(BackendBase):
         self._call(self.sim.connect)
 
     def takeoff(self) -> None:
-        self._call(self.sim.takeoff)
+        self._call(self.sim.start_takeoff)  # returns at once: the loop sees the climb in the telemetry
 
     def land(self) -> None:
-        self._call(self.sim.land)
+        self._call(self.sim.start_land)
 
     def emergency(self) -> None:
         self._call(self.sim.emergency)
+
+    def cancel(self) -> None:
+        self._call(self.sim.cancel)
 
     def send(self, setpoint: Setpoint) -> None:
         self._call(self.sim.send, setpoint)
