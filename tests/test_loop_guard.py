@@ -20,6 +20,7 @@ from pose2drone.runtime.command_runner import CommandRunner
 from pose2drone.runtime.loop import Loop
 from pose2drone.runtime.perception_pipeline import PerceptionPipeline
 from pose2drone.config import Config
+from pose2drone.control.commander import Commander
 from pose2drone.control.modes import Key, Mode
 from pose2drone.control.safety import Action
 from pose2drone.perception.identity.templates import Templates
@@ -157,8 +158,21 @@ def refusals(log_path: Path) -> list[str]:
 
 
 def test_the_demo_flies_through_the_loop_class_the_app_flies(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    app = GatedFlight(tmp_path, Config())
+    callers: list[tuple[str, threading.Thread]] = []  # (vehicle call, the thread it was made on)
+    for cls in (SimBackend, WallClockSim):
+        for name in ("takeoff", "land"):
+            real = getattr(cls, name)
+            monkeypatch.setattr(cls, name, lambda self, _real=real, _name=name: (
+                callers.append((_name, threading.current_thread())), _real(self))[-1])
+    app = GatedFlight(tmp_path, Config())  # `fly --backend sim`
+    app.show_a_frame()
+    app.press_and_tick("t")
+    assert app.flight.runner.wait_idle(WAIT_S)
     app.finish()
+    assert type(app.flight.loop.commander) is Commander and type(app.flight.runner) is CommandRunner
+    assert app.flight.loop.runner is app.flight.runner
+    assert [name for name, _ in callers] == ["takeoff", "land"] and {t for _, t in callers} == {app.flight.runner}  # T, Esc
+    callers.clear()
     ticks: list[Loop] = []
     real_tick = Loop.tick
 
@@ -171,6 +185,10 @@ def test_the_demo_flies_through_the_loop_class_the_app_flies(tmp_path: Path, mon
     closed_loop = ClosedLoop(config, demo_scenario(config.sim.seed))
     trace = closed_loop.run()
     assert type(closed_loop.loop) is type(app.flight.loop) is Loop
+    # The same commander and runner thread as the app: the demo's takeoff and land went through them.
+    assert type(closed_loop.loop.commander) is Commander and type(closed_loop.runner) is CommandRunner
+    assert closed_loop.loop.runner is closed_loop.runner
+    assert [name for name, _ in callers] == ["takeoff", "land"] and {t for _, t in callers} == {closed_loop.runner}
     assert len(ticks) == len(trace.samples) and set(ticks) == {closed_loop.loop}  # every tick, through it
     figures = follow_figures(trace, steady_mask(trace, ENGAGE_AT_S + SETTLE_S), config.follow.target_distance_cm)
     assert figures["distance_cm_steady_max_abs_error"] <= 15.0 and figures["centering_error_steady_frac"] <= 0.10
