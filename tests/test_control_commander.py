@@ -92,10 +92,17 @@ def test_any_land_in_the_air_is_accepted_and_the_ground_comes_with_the_telemetry
     assert c.phase is Phase.GROUND
 
 
-def test_a_second_land_while_landing_is_refused() -> None:
+@pytest.mark.parametrize("request_", [r for r in LANDS if r is not Request.QUIT])
+def test_a_second_land_while_landing_is_refused(request_: Request) -> None:
     c = in_phase(Phase.LANDING)
-    ruling = c.request(Request.LAND, 2.0)
+    ruling = c.request(request_, 2.0)
     assert (ruling.verdict, ruling.send) == (Verdict.REFUSE, None) and ruling.reason == "landing in progress"
+
+
+def test_a_quit_while_landing_is_accepted_and_the_run_ends_once_down() -> None:
+    c = in_phase(Phase.LANDING)
+    ruling = c.request(Request.QUIT, 2.0)
+    assert (ruling.verdict, ruling.send, c.phase, c.quit_asked) == (Verdict.ACCEPT, None, Phase.LANDING, True)
 
 
 @pytest.mark.parametrize("request_", [Request.LAND, Request.QUIT])

@@ -117,6 +117,8 @@ class Commander:
         if self.phase is Phase.GROUND:  # harmless there, and the phase may be wrong (a vehicle gone quiet)
             return Ruling(Verdict.ACCEPT, "on the ground already: sent anyway", request, Command.LAND)
         if self.phase is Phase.LANDING:
+            if request is Request.QUIT:  # the land under way is the quit's: the run ends once down
+                return Ruling(Verdict.ACCEPT, "landing already: the run ends once the vehicle is down", request)
             return Ruling(Verdict.REFUSE, "landing in progress", request)
         verdict = Verdict.SUPERSEDE if self.phase is Phase.TAKING_OFF else Verdict.ACCEPT
         self.phase = Phase.LANDING
