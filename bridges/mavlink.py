@@ -61,6 +61,7 @@ class MavlinkBackend(BackendBase):
         # the setpoint emitter takes _lock, so stream changes must not happen under _lock.
         self._emergency_lock = threading.Lock()
         self._emergencies = 0
+        self._cancels = 0  # cancel(): as the emergency's count, for the takeoff in progress only
         self._our_mode: str | None = None  # the mode we flew it into, while it is under our control
         self._ours_since = 0.0  # only heartbeats after this can say it left our mode
         self._taken_over: str | None = None  # why the vehicle is no longer ours to command
@@ -155,9 +156,11 @@ class MavlinkBackend(BackendBase):
         self._command("emergency disarm", mav.MAV_CMD_COMPONENT_ARM_DISARM, params)
 
     def cancel(self) -> None:
-        """Minimal for now (the bridge's own cancel replaces it): the command in progress runs on
-        to its reply or its deadline; nothing is sent and nothing latched."""
-        log.info("mavlink: cancel asked; the command in progress runs to its end")
+        """A takeoff in progress stops at its next look between steps, in the offboard priming or
+        in the climb (CommandInterrupted); an ack awaited runs to its deadline. Nothing is sent
+        or latched."""
+        with self._emergency_lock:
+            self._cancels += 1
 
     def send(self, setpoint: Setpoint) -> None:
         self._require_open()
@@ -241,18 +244,19 @@ class MavlinkBackend(BackendBase):
         self._check_not_overtaken("takeoff", mark)
 
     def _emergency_mark(self) -> int:
+        """Changes on the next emergency() or cancel(): a takeoff holding it stops then."""
         with self._emergency_lock:
-            return self._emergencies
+            return self._emergencies + self._cancels
 
     def _check_not_overtaken(self, action: str, mark: int) -> None:
         with self._emergency_lock:
-            if self._emergencies != mark:
-                raise CommandInterrupted(f"{action}: cut short by emergency()")
+            if self._emergencies + self._cancels != mark:
+                raise CommandInterrupted(f"{action}: cut short by emergency() or cancel()")
 
     def _enable_stream_unless_overtaken(self, action: str, mark: int) -> None:
         with self._emergency_lock:  # emergency() counts and disables under the same lock
-            if self._emergencies != mark:
-                raise CommandInterrupted(f"{action}: cut short by emergency()")
+            if self._emergencies + self._cancels != mark:
+                raise CommandInterrupted(f"{action}: cut short by emergency() or cancel()")
             self._stream.enable()
 
     def _wait_height(self) -> None:

@@ -122,6 +122,7 @@ class TelloBackend(BackendBase):
         self._state_t = 0.0
         self._states = 0  # state datagrams accepted so far
         self._emergencies = 0  # latched before emergency's sends; a waiter seeing it change stops
+        self._cancels = 0  # cancel(): as the emergency's count, for the command in progress only
         self._drops: Counter[str] = Counter()
         self._command_sock: socket.socket | None = None
         self._state_sock: socket.socket | None = None
@@ -183,9 +184,11 @@ class TelloBackend(BackendBase):
         log.warning("tello: emergency sent, motors stop")
 
     def cancel(self) -> None:
-        """Minimal for now (the bridge's own cancel replaces it): the command in progress runs on
-        to its reply or its deadline; nothing is sent and nothing latched."""
-        log.info("tello: cancel asked; the command in progress runs to its end")
+        """The command in progress stops at its next look (CommandInterrupted); nothing is sent or
+        latched, so the next command (a land superseding a takeoff) has the line at once."""
+        with self._changed:
+            self._cancels += 1
+            self._changed.notify_all()
 
     def send(self, setpoint: Setpoint) -> None:
         self._require_open()
@@ -374,8 +377,8 @@ class TelloBackend(BackendBase):
         odd_reply = ""
         said_ok = False
         while True:
-            if self._emergencies != mark:
-                raise CommandInterrupted(f"{command}: cut short by emergency()")
+            if self._emergencies + self._cancels != mark:
+                raise CommandInterrupted(f"{command}: cut short by emergency() or cancel()")
             if flight.reply is not None:
                 reply, flight.reply = flight.reply, None
                 kind = classify_reply(reply)
@@ -407,12 +410,13 @@ class TelloBackend(BackendBase):
 
     def _check_not_overtaken(self, command: str, mark: int) -> None:
         with self._changed:
-            if self._emergencies != mark:
-                raise CommandInterrupted(f"{command}: cut short by emergency()")
+            if self._emergencies + self._cancels != mark:
+                raise CommandInterrupted(f"{command}: cut short by emergency() or cancel()")
 
     def _emergency_mark(self) -> int:
+        """Changes on the next emergency() or cancel(): a command holding it stops then."""
         with self._changed:
-            return self._emergencies
+            return self._emergencies + self._cancels
 
     def _zero_sticks(self) -> None:
         try:

@@ -1,0 +1,134 @@
+"""The commander and the command runner through the whole loop on the bridges, against the fake
+Tello, fake PX4 and fake ArduPilot on loopback (the issue's acceptance 1, 2 and 4): the Loop
+(controller, supervisor, commander) ticks on the bridge's clock, the runner thread carries its
+rulings to the bridge, and the fake records what reached it. A slow takeoff is the fake's: the
+Tello answers takeoff once done (`motion_s`, as a real Tello does), the MAVLink fake climbs at
+CLIMB_MPS. Waits are for events (what the fake received, the runner going idle), with a bound
+that is only a hang guard; the one wall-clock figure is the issue's own: 0.5 s from L to the land."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+
+import pytest
+from pymavlink.dialects.v20 import ardupilotmega as mav
+
+from fakes.harnesses import HARNESS_NAMES, TAKEOFF_HEIGHT_M, Harness, MavlinkHarness, TelloHarness, make_harness
+from pose2drone.config import Config
+from pose2drone.control.commander import Phase, Verdict
+from pose2drone.control.modes import Command, Key
+from pose2drone.runtime.command_runner import CommandRunner
+from pose2drone.runtime.loop import ControlOutput, Loop
+from pose2drone.types import Observation
+
+CONFIG = Config()
+WAIT_S = 30.0  # a hang guard, never a pace
+LAND_REACHES_S = 0.5  # the issue's bound from the key to the land on the wire
+
+
+class Flying:
+    """The whole loop on one fake's bridge, with the runner's thread."""
+
+    def __init__(self, harness: Harness) -> None:
+        self.harness = harness
+        self.runner = CommandRunner(harness.backend)
+        self.loop = Loop(CONFIG, harness.backend, self.runner)
+
+    def __enter__(self) -> Flying:
+        self.harness.__enter__()
+        self.harness.backend.connect()
+        self.runner.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.runner.stop()
+        self.harness.__exit__()
+
+    def tick(self, *keys: Key) -> ControlOutput:
+        """One tick now, the user seen in a frame captured now (a takeoff needs a fresh one)."""
+        t = time.monotonic()
+        out, _ = self.loop.tick(t, Observation(t, 0.0, 0.0, 200.0), list(keys))
+        return out
+
+
+def slow_takeoff(name: str, monkeypatch: pytest.MonkeyPatch, seconds: float) -> Harness:
+    """A fake whose takeoff takes `seconds`, the bridge's deadline well past it."""
+    if name == "tello":
+        harness = make_harness(name, motion_timeout_s=seconds + 10.0)
+        harness.fake.motion_s = seconds  # type: ignore[attr-defined]
+        return harness
+    monkeypatch.setattr("fakes.fake_vehicle.CLIMB_MPS", TAKEOFF_HEIGHT_M / seconds)
+    return make_harness(name, takeoff_timeout_s=seconds + 10.0)
+
+
+def takeoff_times(harness: Harness, starts: bool = False) -> list[float]:
+    """When each takeoff reached the fake; with `starts`, on MAVLink every arm and mode change too
+    (nothing that starts a flight may follow the emergency)."""
+    if isinstance(harness, TelloHarness):
+        with harness.fake._lock:
+            return [t for t, data in harness.fake.received if data == b"takeoff"]
+    assert isinstance(harness, MavlinkHarness)
+    kinds = {mav.MAV_CMD_NAV_TAKEOFF, *((mav.MAV_CMD_DO_SET_MODE,) if starts else ())}
+    return [r.t for r in harness.fake.messages("COMMAND_LONG")
+            if r.msg.command in kinds  # type: ignore[attr-defined]
+            or (starts and r.msg.command == mav.MAV_CMD_COMPONENT_ARM_DISARM and r.msg.param1 == 1)]  # type: ignore[attr-defined]
+
+
+def land_times(harness: Harness, since: float) -> list[float]:
+    """When each land reached the fake after `since` (MAVLink: a mode change, to LAND)."""
+    if isinstance(harness, TelloHarness):
+        with harness.fake._lock:
+            return [t for t, data in harness.fake.received if data == b"land" and t >= since]
+    assert isinstance(harness, MavlinkHarness)
+    return [r.t for r in harness.fake.messages("COMMAND_LONG")
+            if r.msg.command == mav.MAV_CMD_DO_SET_MODE and r.t >= since]  # type: ignore[attr-defined]
+
+
+def taking_off(f: Flying) -> None:
+    """T, and the takeoff on the wire, its call still in progress."""
+    assert f.tick(Key.TAKEOFF).command is Command.TAKEOFF
+    assert f.harness.wait_for(lambda: takeoff_times(f.harness), WAIT_S), "no takeoff reached the fake"
+    assert f.loop.commander.phase is Phase.TAKING_OFF and not f.runner.idle
+
+
+@pytest.fixture(params=HARNESS_NAMES)
+def name(request: pytest.FixtureRequest) -> Iterator[str]:
+    yield request.param
+
+
+def test_t_then_space_during_a_slow_takeoff_lets_nothing_of_the_takeoff_out_after_the_emergency(
+        name: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    with Flying(slow_takeoff(name, monkeypatch, 5.0)) as f:
+        taking_off(f)
+        assert f.tick(Key.TAKEOFF).refused == "takeoff refused: a takeoff is already in progress"  # not queued
+        f.tick(Key.EMERGENCY)
+        assert f.runner.wait_idle(WAIT_S), "the takeoff was not cut short"
+        assert f.tick(Key.TAKEOFF).refused == "takeoff refused: the emergency stop is latched: restart pose2drone to fly again"
+        assert f.harness.wait_for(lambda: not f.harness.motors_on(), WAIT_S)
+        [stopped, *_] = f.harness.emergency_times()
+        assert [t for t in takeoff_times(f.harness, starts=True) if t > stopped] == []
+        assert f.loop.commander.phase is Phase.EMERGENCY
+
+
+def test_t_t_sends_exactly_one_takeoff(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    with Flying(slow_takeoff(name, monkeypatch, 1.0)) as f:
+        taking_off(f)
+        assert f.tick(Key.TAKEOFF).refused == "takeoff refused: a takeoff is already in progress"
+        assert f.runner.wait_idle(WAIT_S), "the takeoff never ended"
+        f.tick()  # the runner's word: the takeoff returned
+        assert f.loop.commander.phase is Phase.AIR
+        assert f.tick(Key.TAKEOFF).refused == "takeoff refused: already in the air"
+        assert f.runner.idle and len(takeoff_times(f.harness)) == 1
+
+
+def test_a_land_during_a_20_s_takeoff_reaches_the_vehicle_within_half_a_second(
+        name: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    with Flying(slow_takeoff(name, monkeypatch, 20.0)) as f:
+        taking_off(f)
+        pressed = time.monotonic()
+        out = f.tick(Key.LAND)
+        assert [(r.verdict, r.send) for r in out.rulings] == [(Verdict.SUPERSEDE, Command.LAND)]
+        assert f.harness.wait_for(lambda: land_times(f.harness, pressed), WAIT_S), "the land never reached the fake"
+        assert land_times(f.harness, pressed)[0] - pressed <= LAND_REACHES_S
+        assert f.loop.commander.phase is Phase.LANDING
