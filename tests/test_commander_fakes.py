@@ -105,6 +105,7 @@ def test_t_then_space_during_a_slow_takeoff_lets_nothing_of_the_takeoff_out_afte
         f.tick(Key.EMERGENCY)
         assert f.runner.wait_idle(WAIT_S), "the takeoff was not cut short"
         assert f.tick(Key.TAKEOFF).refused == "takeoff refused: the emergency stop is latched: restart pose2drone to fly again"
+        assert f.harness.wait_for(f.harness.emergency_times, WAIT_S), "no emergency reached the fake"
         assert f.harness.wait_for(lambda: not f.harness.motors_on(), WAIT_S)
         [stopped, *_] = f.harness.emergency_times()
         assert [t for t in takeoff_times(f.harness, starts=True) if t > stopped] == []
@@ -132,3 +133,32 @@ def test_a_land_during_a_20_s_takeoff_reaches_the_vehicle_within_half_a_second(
         assert f.harness.wait_for(lambda: land_times(f.harness, pressed), WAIT_S), "the land never reached the fake"
         assert land_times(f.harness, pressed)[0] - pressed <= LAND_REACHES_S
         assert f.loop.commander.phase is Phase.LANDING
+
+
+def unanswered_takeoff(name: str) -> Harness:
+    """A fake that leaves the takeoff's first try unanswered (a reply lost), the bridge waiting 1 s for it."""
+    if name == "tello":
+        harness = make_harness(name, command_timeout_s=1.0, motion_timeout_s=1.0)
+        harness.fake.unanswered.add("takeoff")  # type: ignore[attr-defined]
+        return harness
+    harness = make_harness(name, ack_timeout_s=1.0)
+    harness.fake.ignore_first[mav.MAV_CMD_NAV_TAKEOFF] = 1  # type: ignore[attr-defined]
+    return harness
+
+
+def test_space_while_a_takeoff_waits_for_its_reply_lets_no_retry_of_it_out(name: str,
+                                                                          request: pytest.FixtureRequest) -> None:
+    if name != "tello":  # strict: it fails loudly here once the bridge's fix is merged, for this mark to go
+        request.applymarker(pytest.mark.xfail(strict=True, reason=(
+            "MAVLink's link retries an unacknowledged COMMAND_LONG without looking at the emergency latch: "
+            "the bridge branch checks it before each message is sent")))
+    with Flying(unanswered_takeoff(name)) as f:
+        taking_off(f)
+        f.tick(Key.EMERGENCY)
+        assert f.runner.wait_idle(WAIT_S), "the takeoff was not cut short"
+        assert f.harness.wait_for(f.harness.emergency_times, WAIT_S), "no emergency reached the fake"
+        assert f.harness.wait_for(lambda: not f.harness.motors_on(), WAIT_S)
+        [stopped, *_] = f.harness.emergency_times()
+        f.tick()
+        assert [t for t in takeoff_times(f.harness, starts=True) if t > stopped] == []
+        assert f.loop.commander.phase is Phase.EMERGENCY

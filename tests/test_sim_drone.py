@@ -149,13 +149,18 @@ def fly_for(backend: SimBackend, runner: CommandRunner, seconds: float, dt: floa
     settle(backend, runner)
 
 
-def test_a_takeoff_on_the_runner_takes_simulated_time_and_a_land_supersedes_it_at_once() -> None:
+def half_a_second_into_a_takeoff() -> tuple[SimBackend, CommandRunner]:
     backend = SimBackend(SimDrone(SimConfig()))
     backend.connect()
     runner = CommandRunner(backend)
     runner.start()
     runner.carry(Command.TAKEOFF)
     fly_for(backend, runner, 0.5)
+    return backend, runner
+
+
+def test_a_takeoff_on_the_runner_takes_simulated_time_and_a_land_supersedes_it_at_once() -> None:
+    backend, runner = half_a_second_into_a_takeoff()
     assert backend.parked and backend.drone.phase is FlightPhase.TAKING_OFF and runner.drain() == []
     runner.supersede(Command.LAND)
     settle(backend, runner)
@@ -168,12 +173,7 @@ def test_a_takeoff_on_the_runner_takes_simulated_time_and_a_land_supersedes_it_a
 
 
 def test_the_emergency_cuts_a_takeoff_short_and_nothing_is_carried_after_it() -> None:
-    backend = SimBackend(SimDrone(SimConfig()))
-    backend.connect()
-    runner = CommandRunner(backend)
-    runner.start()
-    runner.carry(Command.TAKEOFF)
-    fly_for(backend, runner, 0.5)
+    backend, runner = half_a_second_into_a_takeoff()
     runner.emergency()
     settle(backend, runner)
     assert [c.interrupted for c in runner.drain()] == [True]
