@@ -20,7 +20,7 @@ from pose2drone.runtime.command_runner import CommandRunner
 from pose2drone.runtime.loop import Loop
 from pose2drone.runtime.perception_pipeline import PerceptionPipeline
 from pose2drone.config import Config
-from pose2drone.control.commander import Commander
+from pose2drone.control.commander import Commander, Phase
 from pose2drone.control.modes import Key, Mode
 from pose2drone.control.safety import Action
 from pose2drone.perception.identity.templates import Templates
@@ -239,6 +239,8 @@ def test_space_reaches_the_vehicle_without_waiting_for_a_tick_at_1_hz(tmp_path: 
     assert len(app.vehicle.named("emergency")) == 1
     assert app.gate.ticks == ticks  # no tick ran in between: the loop is parked in its 1 s sleep
     app.gate.step()
+    assert app.flight.loop.commander.phase is Phase.EMERGENCY  # the tick took the phase, sent nothing again
+    assert len(app.vehicle.named("emergency")) == 1
     app.finish()
 
 

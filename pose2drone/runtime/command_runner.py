@@ -61,8 +61,8 @@ class CommandRunner(threading.Thread):
         """Motors off now, from any thread: the queue cleared, the call in progress cancelled, then
         the bridge's emergency (it returns without waiting for an ack). Latches: nothing is
         carried after it."""
-        self._emergency.set()
-        with self.changed:
+        with self.changed:  # latch and clear together: a job popped after this cannot exist
+            self._emergency.set()
             self._jobs.clear()
             self.changed.notify_all()
         self._backend.cancel()

@@ -86,7 +86,8 @@ class Loop:
         log through its warning tap) and its vehicle command handed to the runner."""
         (log.warning if ruling.verdict in (Verdict.REFUSE, Verdict.WARN) else log.info)("%s", ruling.text)
         if ruling.send is Command.EMERGENCY:
-            self.runner.emergency()
+            if not self.runner.emergency_sent:  # Space on the HUD's thread has sent it already
+                self.runner.emergency()
         elif ruling.send is not None and ruling.verdict is Verdict.SUPERSEDE:
             self.runner.supersede(ruling.send)
         elif ruling.send is not None:
