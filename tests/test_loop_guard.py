@@ -5,6 +5,7 @@ emergency key reaches the vehicle without waiting for a control tick."""
 from __future__ import annotations
 
 import dataclasses
+import logging
 import queue
 import threading
 from pathlib import Path
@@ -13,6 +14,7 @@ import numpy as np
 import pytest
 
 from app_support import SpyBackend, wait_until
+from bridges.base import CommandDenied
 from fault_support import ScriptedPerson
 from pose2drone.flight.flight import Flight, FlightOptions, FlightResult
 from pose2drone.flightlog.reader import read_log
@@ -123,11 +125,11 @@ class HandCamera(FrameSource):
 class GatedFlight:
     """The app on the sim vehicle, headless, its control loop on a fake clock the test steps."""
 
-    def __init__(self, tmp_path: Path, config: Config) -> None:
+    def __init__(self, tmp_path: Path, config: Config, vehicle: type[WallClockSim] = WallClockSim) -> None:
         self.clock = FakeClock()
         self.gate = TickGate(self.clock)
         self.camera = HandCamera(self.clock)
-        self.sim = WallClockSim(config, clock=self.clock.now)
+        self.sim = vehicle(config, clock=self.clock.now)
         self.vehicle = SpyBackend(self.sim)
         options = FlightOptions(backend="sim", source="hand", out_dir=tmp_path, mode=Mode.MANUAL, hud=False)
         self.flight = Flight(config, options, backend=self.vehicle, source=self.camera,  # type: ignore[arg-type]
@@ -242,6 +244,36 @@ def test_space_reaches_the_vehicle_without_waiting_for_a_tick_at_1_hz(tmp_path: 
     assert app.flight.loop.commander.phase is Phase.EMERGENCY  # the tick took the phase, sent nothing again
     assert len(app.vehicle.named("emergency")) == 1
     app.finish()
+
+
+class RefusesToLand(WallClockSim):
+    """Denies every land, as a vehicle does (PX4: MAV_RESULT_DENIED; Tello: "error")."""
+
+    def land(self) -> None:
+        raise CommandDenied("land", "error")
+
+
+def test_a_land_the_vehicle_refuses_is_told_on_the_console_the_hud_and_the_log(
+        tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
+    caplog.set_level(logging.WARNING, "pose2drone")
+    app = GatedFlight(tmp_path, Config(), RefusesToLand)
+    app.show_a_frame()
+    app.press_and_tick("t")
+    for _ in range(400):  # the simulated climb, tick by tick on the fake clock
+        if app.flight.loop.commander.phase is Phase.AIR:
+            break
+        app.gate.step()
+    assert app.flight.loop.commander.phase is Phase.AIR
+    app.press_and_tick("l")
+    assert app.flight.runner.wait_idle(WAIT_S)
+    app.gate.step()  # the runner's word reaches the commander
+    told = "the vehicle did not land (CommandDenied: land denied by the vehicle: error), 1 time(s)"
+    assert app.flight.loop.commander.phase is Phase.LANDING  # it hovers and asks again
+    assert any(told in r.getMessage() for r in caplog.records)
+    assert any(told in w["text"] for w in app.flight._warnings.as_json())
+    app.press_and_tick("space")  # the vehicle stays up: the operator stops the motors
+    result = app.finish()
+    assert any(told in e["text"] for e in read_log(result.log_path).events if e["kind"] == "warning")
 
 
 class LinkDown(SimBackend):
