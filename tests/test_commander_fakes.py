@@ -8,6 +8,7 @@ that is only a hang guard; the one wall-clock figure is the issue's own: 0.5 s f
 
 from __future__ import annotations
 
+import threading
 import time
 from collections.abc import Iterator
 
@@ -162,3 +163,68 @@ def test_space_while_a_takeoff_waits_for_its_reply_lets_no_retry_of_it_out(name:
         f.tick()
         assert [t for t in takeoff_times(f.harness, starts=True) if t > stopped] == []
         assert f.loop.commander.phase is Phase.EMERGENCY
+
+
+class InProgressForever(threading.Thread):
+    """The vehicle answers `command` with MAV_RESULT_IN_PROGRESS every 0.1 s and never with a result
+    (target system 0: every client takes it), as a busy autopilot may; its own ack is withheld."""
+
+    def __init__(self, harness: Harness, command: int) -> None:
+        super().__init__(name="in-progress-forever", daemon=True)
+        self.fake = harness.fake  # type: ignore[attr-defined]
+        self.fake.unanswered.add(command)
+        self.command = command
+        self.stopping = threading.Event()
+
+    def run(self) -> None:
+        while not self.stopping.wait(0.1):
+            self.fake.send_message(mav.MAVLink_command_ack_message(self.command, mav.MAV_RESULT_IN_PROGRESS, 0, 0, 0, 0))
+
+
+MAVLINK_GAP = pytest.mark.xfail(strict=True, reason=(
+    "each MAV_RESULT_IN_PROGRESS restarts the link's ack deadline and the emergency waits for its ack on the "
+    "calling thread: the bridge branch bounds every exchange and sends the emergency without waiting"))
+
+
+@MAVLINK_GAP
+@pytest.mark.parametrize("autopilot", ["px4", "ardupilot"])
+def test_a_takeoff_answered_in_progress_forever_fails_at_its_deadline(autopilot: str) -> None:
+    harness = make_harness(autopilot)
+    with Flying(harness) as f:
+        pump = InProgressForever(harness, mav.MAV_CMD_NAV_TAKEOFF)
+        pump.start()
+        try:
+            assert f.tick(Key.TAKEOFF).command is Command.TAKEOFF
+            assert f.runner.wait_idle(6.0), "the takeoff never gave up"  # a guard: the harness's deadlines are 2 s
+            f.tick()
+            assert f.loop.commander.phase is Phase.GROUND
+        finally:
+            pump.stopping.set()
+
+
+@MAVLINK_GAP
+@pytest.mark.parametrize("autopilot", ["px4", "ardupilot"])
+def test_the_emergency_returns_to_the_loop_within_one_tick_though_its_ack_never_comes(autopilot: str) -> None:
+    harness = make_harness(autopilot)
+    with Flying(harness) as f:
+        pump = InProgressForever(harness, mav.MAV_CMD_COMPONENT_ARM_DISARM)
+        pump.start()
+        returned = threading.Event()
+        raised: list[BaseException] = []
+        try:
+            f.tick()
+
+            def tick() -> None:
+                try:
+                    f.tick(Key.EMERGENCY)
+                except BaseException as exc:  # noqa: BLE001 - asserted below, on the test's thread
+                    raised.append(exc)
+                returned.set()
+
+            asked = time.monotonic()
+            threading.Thread(target=tick, daemon=True).start()
+            assert returned.wait(2.0), "the tick never came back"  # a guard: one tick is the bound
+            assert time.monotonic() - asked <= 1.0 / CONFIG.app.control_hz and raised == []
+            assert f.harness.emergency_times()
+        finally:
+            pump.stopping.set()
