@@ -26,7 +26,7 @@ sys.path.insert(0, str(_BENCH.parent))
 
 from pose2drone.config import Config  # noqa: E402
 from pose2drone.flightlog.replay import LoggedVehicle  # noqa: E402
-from pose2drone.runtime.command_runner import CommandRunner
+from pose2drone.runtime.command_runner import CommandRunner  # noqa: E402
 from pose2drone.runtime.loop import Loop  # noqa: E402
 from pose2drone.control.modes import Mode  # noqa: E402
 from pose2drone.control.safety import SafetySupervisor, Situation  # noqa: E402

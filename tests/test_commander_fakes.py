@@ -176,6 +176,13 @@ class InProgressForever(threading.Thread):
         self.command = command
         self.stopping = threading.Event()
 
+    def __enter__(self) -> InProgressForever:
+        self.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stopping.set()
+
     def run(self) -> None:
         while not self.stopping.wait(0.1):
             self.fake.send_message(mav.MAVLink_command_ack_message(self.command, mav.MAV_RESULT_IN_PROGRESS, 0, 0, 0, 0))
@@ -190,41 +197,31 @@ MAVLINK_GAP = pytest.mark.xfail(strict=True, reason=(
 @pytest.mark.parametrize("autopilot", ["px4", "ardupilot"])
 def test_a_takeoff_answered_in_progress_forever_fails_at_its_deadline(autopilot: str) -> None:
     harness = make_harness(autopilot)
-    with Flying(harness) as f:
-        pump = InProgressForever(harness, mav.MAV_CMD_NAV_TAKEOFF)
-        pump.start()
-        try:
-            assert f.tick(Key.TAKEOFF).command is Command.TAKEOFF
-            assert f.runner.wait_idle(6.0), "the takeoff never gave up"  # a guard: the harness's deadlines are 2 s
-            f.tick()
-            assert f.loop.commander.phase is Phase.GROUND
-        finally:
-            pump.stopping.set()
+    with Flying(harness) as f, InProgressForever(harness, mav.MAV_CMD_NAV_TAKEOFF):
+        assert f.tick(Key.TAKEOFF).command is Command.TAKEOFF
+        assert f.runner.wait_idle(6.0), "the takeoff never gave up"  # a guard: the harness's deadlines are 2 s
+        f.tick()
+        assert f.loop.commander.phase is Phase.GROUND
 
 
 @MAVLINK_GAP
 @pytest.mark.parametrize("autopilot", ["px4", "ardupilot"])
 def test_the_emergency_returns_to_the_loop_within_one_tick_though_its_ack_never_comes(autopilot: str) -> None:
     harness = make_harness(autopilot)
-    with Flying(harness) as f:
-        pump = InProgressForever(harness, mav.MAV_CMD_COMPONENT_ARM_DISARM)
-        pump.start()
-        returned = threading.Event()
-        raised: list[BaseException] = []
-        try:
-            f.tick()
+    returned = threading.Event()
+    raised: list[BaseException] = []
+    with Flying(harness) as f, InProgressForever(harness, mav.MAV_CMD_COMPONENT_ARM_DISARM):
+        f.tick()
 
-            def tick() -> None:
-                try:
-                    f.tick(Key.EMERGENCY)
-                except BaseException as exc:  # noqa: BLE001 - asserted below, on the test's thread
-                    raised.append(exc)
-                returned.set()
+        def tick() -> None:
+            try:
+                f.tick(Key.EMERGENCY)
+            except BaseException as exc:  # noqa: BLE001 - asserted below, on the test's thread
+                raised.append(exc)
+            returned.set()
 
-            asked = time.monotonic()
-            threading.Thread(target=tick, daemon=True).start()
-            assert returned.wait(2.0), "the tick never came back"  # a guard: one tick is the bound
-            assert time.monotonic() - asked <= 1.0 / CONFIG.app.control_hz and raised == []
-            assert f.harness.emergency_times()
-        finally:
-            pump.stopping.set()
+        asked = time.monotonic()
+        threading.Thread(target=tick, daemon=True).start()
+        assert returned.wait(2.0), "the tick never came back"  # a guard: one tick is the bound
+        assert time.monotonic() - asked <= 1.0 / CONFIG.app.control_hz and raised == []
+        assert f.harness.emergency_times()
