@@ -460,7 +460,7 @@ class Flight:
         if self._airborne():
             ruling = self.loop.request(Request.FAULT_LAND, self.clock())
             self._note_rulings([ruling], stop.reason, self.clock())
-            if ruling.send is Command.LAND:
+            if self.loop.commander.phase is Phase.LANDING:  # this land, or one already under way
                 self._hover_while(lambda: not self.runner.idle or self._airborne(), LAND_WAIT_S)
 
     def _hover(self, seconds: float) -> None:
