@@ -5,6 +5,7 @@ emergency key reaches the vehicle without waiting for a control tick."""
 from __future__ import annotations
 
 import dataclasses
+import logging
 import queue
 import threading
 from pathlib import Path
@@ -13,12 +14,15 @@ import numpy as np
 import pytest
 
 from app_support import SpyBackend, wait_until
+from bridges.base import CommandDenied
 from fault_support import ScriptedPerson
 from pose2drone.flight.flight import Flight, FlightOptions, FlightResult
 from pose2drone.flightlog.reader import read_log
+from pose2drone.runtime.command_runner import CommandRunner
 from pose2drone.runtime.loop import Loop
 from pose2drone.runtime.perception_pipeline import PerceptionPipeline
 from pose2drone.config import Config
+from pose2drone.control.commander import Commander, Phase
 from pose2drone.control.modes import Key, Mode
 from pose2drone.control.safety import Action
 from pose2drone.perception.identity.templates import Templates
@@ -121,11 +125,11 @@ class HandCamera(FrameSource):
 class GatedFlight:
     """The app on the sim vehicle, headless, its control loop on a fake clock the test steps."""
 
-    def __init__(self, tmp_path: Path, config: Config) -> None:
+    def __init__(self, tmp_path: Path, config: Config, vehicle: type[WallClockSim] = WallClockSim) -> None:
         self.clock = FakeClock()
         self.gate = TickGate(self.clock)
         self.camera = HandCamera(self.clock)
-        self.sim = WallClockSim(config, clock=self.clock.now)
+        self.sim = vehicle(config, clock=self.clock.now)
         self.vehicle = SpyBackend(self.sim)
         options = FlightOptions(backend="sim", source="hand", out_dir=tmp_path, mode=Mode.MANUAL, hud=False)
         self.flight = Flight(config, options, backend=self.vehicle, source=self.camera,  # type: ignore[arg-type]
@@ -156,8 +160,21 @@ def refusals(log_path: Path) -> list[str]:
 
 
 def test_the_demo_flies_through_the_loop_class_the_app_flies(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    app = GatedFlight(tmp_path, Config())
+    callers: list[tuple[str, threading.Thread]] = []  # (vehicle call, the thread it was made on)
+    for cls in (SimBackend, WallClockSim):
+        for name in ("takeoff", "land"):
+            real = getattr(cls, name)
+            monkeypatch.setattr(cls, name, lambda self, _real=real, _name=name: (
+                callers.append((_name, threading.current_thread())), _real(self))[-1])
+    app = GatedFlight(tmp_path, Config())  # `fly --backend sim`
+    app.show_a_frame()
+    app.press_and_tick("t")
+    assert app.flight.runner.wait_idle(WAIT_S)
     app.finish()
+    assert type(app.flight.loop.commander) is Commander and type(app.flight.runner) is CommandRunner
+    assert app.flight.loop.runner is app.flight.runner
+    assert [name for name, _ in callers] == ["takeoff", "land"] and {t for _, t in callers} == {app.flight.runner}  # T, Esc
+    callers.clear()
     ticks: list[Loop] = []
     real_tick = Loop.tick
 
@@ -170,6 +187,10 @@ def test_the_demo_flies_through_the_loop_class_the_app_flies(tmp_path: Path, mon
     closed_loop = ClosedLoop(config, demo_scenario(config.sim.seed))
     trace = closed_loop.run()
     assert type(closed_loop.loop) is type(app.flight.loop) is Loop
+    # The same commander and runner thread as the app: the demo's takeoff and land went through them.
+    assert type(closed_loop.loop.commander) is Commander and type(closed_loop.runner) is CommandRunner
+    assert closed_loop.loop.runner is closed_loop.runner
+    assert [name for name, _ in callers] == ["takeoff", "land"] and {t for _, t in callers} == {closed_loop.runner}
     assert len(ticks) == len(trace.samples) and set(ticks) == {closed_loop.loop}  # every tick, through it
     figures = follow_figures(trace, steady_mask(trace, ENGAGE_AT_S + SETTLE_S), config.follow.target_distance_cm)
     assert figures["distance_cm_steady_max_abs_error"] <= 15.0 and figures["centering_error_steady_frac"] <= 0.10
@@ -192,7 +213,7 @@ def test_takeoff_is_refused_before_the_first_frame_on_a_low_battery_and_after_an
     app.press_and_tick("t")
     result = app.finish()
     assert app.vehicle.named("takeoff") == []
-    assert len(app.vehicle.named("land")) >= 2  # L, then Esc: never refused
+    assert len(app.vehicle.named("land")) == 1  # L on the ground passes; Esc after the emergency only quits
     assert refusals(result.log_path) == [
         "takeoff refused: no camera frame yet",
         "takeoff refused: battery 5% under the floor of 15%: charge or swap it",
@@ -220,7 +241,39 @@ def test_space_reaches_the_vehicle_without_waiting_for_a_tick_at_1_hz(tmp_path: 
     assert len(app.vehicle.named("emergency")) == 1
     assert app.gate.ticks == ticks  # no tick ran in between: the loop is parked in its 1 s sleep
     app.gate.step()
+    assert app.flight.loop.commander.phase is Phase.EMERGENCY  # the tick took the phase, sent nothing again
+    assert len(app.vehicle.named("emergency")) == 1
     app.finish()
+
+
+class RefusesToLand(WallClockSim):
+    """Denies every land, as a vehicle does (PX4: MAV_RESULT_DENIED; Tello: "error")."""
+
+    def land(self) -> None:
+        raise CommandDenied("land", "error")
+
+
+def test_a_land_the_vehicle_refuses_is_told_on_the_console_the_hud_and_the_log(
+        tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
+    caplog.set_level(logging.WARNING, "pose2drone")
+    app = GatedFlight(tmp_path, Config(), RefusesToLand)
+    app.show_a_frame()
+    app.press_and_tick("t")
+    for _ in range(400):  # the simulated climb, tick by tick on the fake clock
+        if app.flight.loop.commander.phase is Phase.AIR:
+            break
+        app.gate.step()
+    assert app.flight.loop.commander.phase is Phase.AIR
+    app.press_and_tick("l")
+    assert app.flight.runner.wait_idle(WAIT_S)
+    app.gate.step()  # the runner's word reaches the commander
+    told = "the vehicle did not land (CommandDenied: land denied by the vehicle: error), 1 time(s)"
+    assert app.flight.loop.commander.phase is Phase.LANDING  # it hovers and asks again
+    assert any(told in r.getMessage() for r in caplog.records)
+    assert any(told in w["text"] for w in app.flight._warnings.as_json())
+    app.press_and_tick("space")  # the vehicle stays up: the operator stops the motors
+    result = app.finish()
+    assert any(told in e["text"] for e in read_log(result.log_path).events if e["kind"] == "warning")
 
 
 class LinkDown(SimBackend):
@@ -232,13 +285,17 @@ def test_takeoff_without_a_link_is_refused_and_land_still_passes() -> None:
     config = Config()
     vehicle = SpyBackend(LinkDown(SimDrone(config.sim)))
     vehicle.connect()
-    loop = Loop(config, vehicle)  # type: ignore[arg-type]
+    runner = CommandRunner(vehicle)  # type: ignore[arg-type]
+    loop = Loop(config, vehicle, runner)  # type: ignore[arg-type]
+    runner.start()
     frame_t = 1.0
     out, _ = loop.tick(1.02, ScriptedPerson()(Frame(np.zeros((48, 64, 3), np.uint8), frame_t, 1), None).observation,
                        [Key.TAKEOFF])
     assert out.command is None and out.refused == "takeoff refused: no link to the vehicle"
-    assert vehicle.named("takeoff") == []
     loop.tick(1.04, None, [Key.LAND])
+    assert runner.wait_idle(WAIT_S)
+    runner.stop()
+    assert vehicle.named("takeoff") == []
     assert len(vehicle.named("land")) == 1
 
 
@@ -256,7 +313,7 @@ def test_observations_carry_the_capture_time_so_a_late_camera_is_not_acted_on(la
     vehicle.connect()
     pose = RenderedPose(ObservationNoise(), np.random.default_rng(1))
     pipeline = PerceptionPipeline(config, Templates(), None, pose=pose, clock=clock.now)
-    loop = Loop(config, vehicle, Mode.FOLLOW)
+    loop = Loop(config, vehicle, CommandRunner(vehicle), Mode.FOLLOW)  # in the air: no command asked
     outputs = []
     for k in range(150):
         now = clock.t = k / 50.0
