@@ -2,7 +2,7 @@
 Tello, fake PX4 and fake ArduPilot on loopback (the issue's acceptance 1, 2 and 4): the Loop
 (controller, supervisor, commander) ticks on the bridge's clock, the runner thread carries its
 rulings to the bridge, and the fake records what reached it. A slow takeoff is the fake's: the
-Tello answers takeoff once done (`motion_s`, as a real Tello does), the MAVLink fake climbs at
+Tello answers takeoff once done (`takeoff_s`, as a real Tello does), the MAVLink fake climbs at
 CLIMB_MPS. Waits are for events (what the fake received, the runner going idle), with a bound
 that is only a hang guard; the one wall-clock figure is the issue's own: 0.5 s from L to the land."""
 
@@ -57,7 +57,7 @@ def slow_takeoff(name: str, monkeypatch: pytest.MonkeyPatch, seconds: float) -> 
     """A fake whose takeoff takes `seconds`, the bridge's deadline well past it."""
     if name == "tello":
         harness = make_harness(name, motion_timeout_s=seconds + 10.0)
-        harness.fake.motion_s = seconds  # type: ignore[attr-defined]
+        harness.fake.takeoff_s = seconds  # type: ignore[attr-defined]
         return harness
     monkeypatch.setattr("fakes.fake_vehicle.CLIMB_MPS", TAKEOFF_HEIGHT_M / seconds)
     return make_harness(name, takeoff_timeout_s=seconds + 10.0)
@@ -147,12 +147,7 @@ def unanswered_takeoff(name: str) -> Harness:
     return harness
 
 
-def test_space_while_a_takeoff_waits_for_its_reply_lets_no_retry_of_it_out(name: str,
-                                                                          request: pytest.FixtureRequest) -> None:
-    if name != "tello":  # strict: it fails loudly here once the bridge's fix is merged, for this mark to go
-        request.applymarker(pytest.mark.xfail(strict=True, reason=(
-            "MAVLink's link retries an unacknowledged COMMAND_LONG without looking at the emergency latch: "
-            "the bridge branch checks it before each message is sent")))
+def test_space_while_a_takeoff_waits_for_its_reply_lets_no_retry_of_it_out(name: str) -> None:
     with Flying(unanswered_takeoff(name)) as f:
         taking_off(f)
         f.tick(Key.EMERGENCY)
@@ -188,12 +183,6 @@ class InProgressForever(threading.Thread):
             self.fake.send_message(mav.MAVLink_command_ack_message(self.command, mav.MAV_RESULT_IN_PROGRESS, 0, 0, 0, 0))
 
 
-MAVLINK_GAP = pytest.mark.xfail(strict=True, reason=(
-    "each MAV_RESULT_IN_PROGRESS restarts the link's ack deadline and the emergency waits for its ack on the "
-    "calling thread: the bridge branch bounds every exchange and sends the emergency without waiting"))
-
-
-@MAVLINK_GAP
 @pytest.mark.parametrize("autopilot", ["px4", "ardupilot"])
 def test_a_takeoff_answered_in_progress_forever_fails_at_its_deadline(autopilot: str) -> None:
     harness = make_harness(autopilot)
@@ -204,7 +193,6 @@ def test_a_takeoff_answered_in_progress_forever_fails_at_its_deadline(autopilot:
         assert f.loop.commander.phase is Phase.GROUND
 
 
-@MAVLINK_GAP
 @pytest.mark.parametrize("autopilot", ["px4", "ardupilot"])
 def test_the_emergency_returns_to_the_loop_within_one_tick_though_its_ack_never_comes(autopilot: str) -> None:
     harness = make_harness(autopilot)
@@ -213,15 +201,18 @@ def test_the_emergency_returns_to_the_loop_within_one_tick_though_its_ack_never_
     with Flying(harness) as f, InProgressForever(harness, mav.MAV_CMD_COMPONENT_ARM_DISARM):
         f.tick()
 
+        took: list[float] = []
+
         def tick() -> None:
+            asked = time.monotonic()  # here, not before the thread starts: the tick alone is timed
             try:
                 f.tick(Key.EMERGENCY)
             except BaseException as exc:  # noqa: BLE001 - asserted below, on the test's thread
                 raised.append(exc)
+            took.append(time.monotonic() - asked)
             returned.set()
 
-        asked = time.monotonic()
         threading.Thread(target=tick, daemon=True).start()
-        assert returned.wait(2.0), "the tick never came back"  # a guard: one tick is the bound
-        assert time.monotonic() - asked <= 1.0 / CONFIG.app.control_hz and raised == []
-        assert f.harness.emergency_times()
+        assert returned.wait(WAIT_S), "the tick never came back"
+        assert raised == [] and took[0] <= 1.0 / CONFIG.app.control_hz
+        assert f.harness.wait_for(f.harness.emergency_times, WAIT_S), "no emergency reached the fake"
