@@ -77,7 +77,9 @@ class SpyBackend:
         self.inner.send(setpoint)
 
     def telemetry(self) -> Telemetry:
-        return self.inner.telemetry()
+        telemetry = self.inner.telemetry()
+        self._note("telemetry", telemetry)  # when the app learnt it: a tick's first call
+        return telemetry
 
     def drops(self) -> dict[str, int]:
         return self.inner.drops()

@@ -12,7 +12,8 @@ from app_support import SpyBackend
 from bridges.mavlink_protocol import Autopilot
 from fakes.fake_vehicle import custom_mode_of
 from fakes.harnesses import MavlinkHarness
-from fault_support import SCHEDULING_SLACK_S, Injection, ScriptedCamera, ScriptedPerson, fault_config, fly, moving_for
+from fault_support import (SCHEDULING_SLACK_S, Injection, ScriptedCamera, ScriptedPerson, fault_config, fly, moving_for,
+                           sends)
 from pose2drone.flightlog.reader import read_log
 from pose2drone.config import MavlinkConfig
 
@@ -27,6 +28,8 @@ LINK_WAIT_S = 5.0
 LOST_AT_1_HZ_S = 3.5
 # The fake's heartbeat period for a reboot: at 10 Hz the measured rate puts the link bound at its
 # floor, LINK_TIMEOUT_S, so the silence before it is judged in 1 s of real time.
+# How much later than docs/safety.md's figure a wall-clock wait may end before it reads as a hang.
+HANG_GUARD_S = 1.0
 HEARTBEAT_S = 0.1
 # PX4's and ArduPilot's own rate, for the pilot taking over: the switch shows in the next one.
 REAL_HEARTBEAT_S = 1.0
@@ -84,20 +87,25 @@ def test_a_silent_vehicle_is_lost_at_the_documented_bound_then_held_and_left_to_
         assert result.code == 1 and "was lost" in result.reason
         holds = spy.named("hold")
         assert holds
-        lost_after = holds[0][0] - last_beat
-        record_property("time_to_safe_s", round(lost_after, 3))
-        # Not one missed beat sooner (a bridge that stamps arrivals cannot see it lost before) and
-        # within one control tick (+ slack) after.
-        assert LOST_AT_1_HZ_S <= lost_after <= LOST_AT_1_HZ_S + 1 / CONFIG.app.control_hz + SCHEDULING_SLACK_S
-        wire = setpoints_after(harness, last_beat)
-        last_motion = max((t for t, m in wire if not is_zero(m)), default=last_beat)
-        assert last_motion - last_beat <= LOST_AT_1_HZ_S + STREAM_S + SCHEDULING_SLACK_S
-        assert wire and is_zero(wire[-1][1])
+        record_property("time_to_safe_s", round(holds[0][0] - last_beat, 3))
+        # Judged by what the app read, not by wall-clock slack (the bound itself is pinned on a
+        # steered clock in test_bridges_contract): not one missed beat sooner (a bridge that stamps
+        # arrivals cannot see it lost before), and the tick that reads it lost holds, before the next.
+        reads = [(t, telemetry) for t, _, telemetry in spy.named("telemetry") if t > last_beat]
+        seen = next(i for i, (_, telemetry) in enumerate(reads) if not telemetry.link_alive)  # type: ignore[attr-defined]
+        seen_t = reads[seen][0]
+        assert seen_t - last_beat >= LOST_AT_1_HZ_S
+        assert seen_t <= holds[0][0] < (reads[seen + 1][0] if seen + 1 < len(reads) else float("inf"))
+        assert all(setpoint.is_zero for _, setpoint in sends(spy, seen_t))
+        # On the wire: at most the one setpoint the stream had taken before the hold, then zeros.
+        wire = setpoints_after(harness, holds[0][0])
+        assert sum(not is_zero(m) for _, m in wire) <= 1 and wire and is_zero(wire[-1][1])
         # The link never came back: no land into the void; the app exits and the vehicle's failsafe has it.
         assert not spy.named("land") and commands_after(harness, silence.t) == []
         assert any("left to the vehicle's own failsafe" in text for text in fault_texts(result))
         to_exit = spy.named("close")[0][0] - holds[0][0]
-        assert to_exit == pytest.approx(CONFIG.app.fault_hold_s + LINK_WAIT_S, abs=2 * SCHEDULING_SLACK_S)
+        stated_s = CONFIG.app.fault_hold_s + LINK_WAIT_S
+        assert stated_s <= to_exit <= stated_s + HANG_GUARD_S  # never sooner; later only by a starved tick
         record_property("time_to_exit_s", round(spy.named("close")[0][0] - last_beat, 3))
 
 
@@ -117,7 +125,7 @@ def reboot(harness: MavlinkHarness, autopilot: Autopilot, silent_s: float) -> No
 def test_a_rebooted_vehicle_is_neither_rearmed_nor_commanded(tmp_path, autopilot, record_property):
     with MavlinkHarness(autopilot, heartbeat_hz=1 / HEARTBEAT_S, link_timeout_s=LINK_TIMEOUT_S) as harness:
         spy = SpyBackend(harness.backend)
-        silent_s = 1.0
+        silent_s = 2 * LINK_TIMEOUT_S  # well past the bound: a heartbeat read late cannot bridge the gap
         rebooting = Injection(under_control(harness, spy), lambda: reboot(harness, autopilot, silent_s))
         result = follow(harness, spy, tmp_path, (rebooting,))
 

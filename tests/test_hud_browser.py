@@ -12,7 +12,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from playwright.sync_api import expect
+from playwright.sync_api import Error as PlaywrightError, expect
 
 from app_support import wait_until
 from hud_stand_in import numbered_frame, serving
@@ -49,7 +49,13 @@ def stop_page_timers(page) -> None:
     """From here on no timer of the page fires (no poll, no retry): a key that still reaches the
     app was sent by its keydown handler, at once, not batched for later. Needs clock.install()
     before the page loads."""
-    page.clock.pause_at(page.evaluate("Date.now()") / 1000 + 0.05)  # Python's pause_at takes seconds
+    while True:  # Python's pause_at takes seconds; a mark the page's running clock already passed is refused
+        try:
+            page.clock.pause_at(page.evaluate("Date.now()") / 1000 + 0.05)
+            return
+        except PlaywrightError as exc:  # a busy machine took longer than the margin: read the time again
+            if "to the past" not in str(exc):
+                raise
 
 
 def two_seconds_pass_on_the_page(page) -> None:

@@ -66,10 +66,10 @@ def test_users_and_unregister_commands(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv(ENV_PATH, str(path))
     save_templates(Templates().with_user("ada", _rows(0)).with_user("bob", _rows(1)), path)
     assert main(["users"]) == 0
-    assert "ada: 2 template(s)" in capsys.readouterr().out
+    assert "ada: 2 templates" in capsys.readouterr().out
     assert main(["unregister", "ada"]) == 0
     assert load_templates(path).names == ("bob",)
-    assert main(["unregister", "ada"]) == 1
+    assert main(["unregister", "ada"]) == 2  # no longer registered: the user's error
     path.write_text("garbage")
     assert main(["users"]) == 2  # a bad file: one line, exit 2
     assert "corrupt" in capsys.readouterr().err

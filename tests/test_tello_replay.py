@@ -21,9 +21,10 @@ from fakes.tello_replay import HANG_GUARD_S, RecordedReply, RecordedState, Recor
 from bridges.base import CommandTimeout
 from bridges.tello_udp import TelloBackend
 from conftest import DATA
-from pose2drone.app.loop import ControlOutput, Loop
+from pose2drone.runtime.command_runner import CommandRunner
+from pose2drone.runtime.loop import ControlOutput, Loop
 from pose2drone.config import Config, TelloConfig
-from pose2drone.control.modes import Command, Key, Mode
+from pose2drone.control.modes import Key, Mode
 from pose2drone.control.safety import Action
 from pose2drone.types import GestureEvent, Observation, Telemetry
 
@@ -260,8 +261,8 @@ def test_a_drifted_barometer_mid_flight_lets_the_maneuver_and_follower_carry_on_
     """h at -100 cm all through the hover: the old rule (flying exactly when h > 0) read landed,
     and the loop then dropped the maneuver and the follower, hovered, and admitted a takeoff."""
     replay, backend, clock = replay_rig(recording, h_offset_cm=-100)
-    carried: list[Command] = []
-    loop = Loop(Config(), backend, mode=Mode.FOLLOW_GESTURE, carry=carried.append)
+    runner = CommandRunner(backend)  # never started: whatever the loop carries stays queued
+    loop = Loop(Config(), backend, runner, mode=Mode.FOLLOW_GESTURE)
     ticks: list[tuple[RecordedState, ControlOutput, Telemetry]] = []
 
     def tick(state: RecordedState) -> None:
@@ -283,4 +284,4 @@ def test_a_drifted_barometer_mid_flight_lets_the_maneuver_and_follower_carry_on_
     assert turned > 10 and set(flying[:turned]) == {"Cw"} and set(flying[turned:]) == {None}
     assert all(out.requested.yaw_rate_dps > 0 for _, out, _ in ticks[turned:])  # towards the user, right
     refused = [out.refused for _, out, _ in ticks if out.refused]
-    assert refused == ["takeoff refused: already in the air"] and carried == []
+    assert refused == ["takeoff refused: already in the air"] and runner.idle  # nothing carried

@@ -92,7 +92,8 @@ class TelloStreamDecoder:
         while 0 <= at < len(data) - len(_START_CODE):
             if data[at + len(_START_CODE)] & 0x1F == _SPS:
                 self._synced, self._carry = True, b""
-                return data[at:]
+                four_byte = at > 0 and data[at - 1] == 0  # its start code whole: the log keeps it as sent
+                return data[at - four_byte :]
             at = data.find(_START_CODE, at + 1)
         self._carry = data[-(len(_START_CODE)) :]
         return b""
