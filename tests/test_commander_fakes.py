@@ -1,5 +1,5 @@
 """The commander and the command runner through the whole loop on the bridges, against the fake
-Tello, fake PX4 and fake ArduPilot on loopback (the issue's acceptance 1, 2 and 4): the Loop
+Tello, fake PX4 and fake ArduPilot on loopback (issue 21's acceptance 1 to 5): the Loop
 (controller, supervisor, commander) ticks on the bridge's clock, the runner thread carries its
 rulings to the bridge, and the fake records what reached it. A slow takeoff is the fake's: the
 Tello answers takeoff once done (`takeoff_s`, as a real Tello does), the MAVLink fake climbs at
@@ -11,6 +11,7 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Iterator
+from dataclasses import replace
 
 import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mav
@@ -31,10 +32,10 @@ LAND_REACHES_S = 0.5  # the issue's bound from the key to the land on the wire
 class Flying:
     """The whole loop on one fake's bridge, with the runner's thread."""
 
-    def __init__(self, harness: Harness) -> None:
+    def __init__(self, harness: Harness, config: Config = CONFIG) -> None:
         self.harness = harness
         self.runner = CommandRunner(harness.backend)
-        self.loop = Loop(CONFIG, harness.backend, self.runner)
+        self.loop = Loop(config, harness.backend, self.runner)
 
     def __enter__(self) -> Flying:
         self.harness.__enter__()
@@ -134,6 +135,42 @@ def test_a_land_during_a_20_s_takeoff_reaches_the_vehicle_within_half_a_second(
         assert f.harness.wait_for(lambda: land_times(f.harness, pressed), WAIT_S), "the land never reached the fake"
         assert land_times(f.harness, pressed)[0] - pressed <= LAND_REACHES_S
         assert f.loop.commander.phase is Phase.LANDING
+
+
+def deny_land(harness: Harness, denied: bool) -> None:
+    """The vehicle refuses to land, or stops refusing: the Tello answers "error", PX4 and
+    ArduPilot deny their land mode."""
+    if isinstance(harness, TelloHarness):
+        refusals, land = harness.fake.error_replies, "land"
+    else:
+        assert isinstance(harness, MavlinkHarness)
+        refusals, land = harness.fake.deny_modes, "AUTO_LAND" if harness.fake.autopilot == "px4" else "LAND"
+    (refusals.add if denied else refusals.discard)(land)
+
+
+def test_a_land_the_vehicle_denies_twice_is_asked_again_with_a_warning_each_time_and_lands(name: str) -> None:
+    config = replace(CONFIG, safety=replace(CONFIG.safety, land_retry_s=0.1))  # asked again soon
+    with Flying(make_harness(name), config) as f:
+        assert f.tick(Key.TAKEOFF).command is Command.TAKEOFF
+        assert f.runner.wait_idle(WAIT_S), "the takeoff never ended"
+        f.tick()
+        assert f.loop.commander.phase is Phase.AIR
+        deny_land(f.harness, True)
+        pressed = time.monotonic()
+        out = f.tick(Key.LAND)
+        warned = []
+        guard = pressed + WAIT_S
+        while f.loop.commander.phase is not Phase.GROUND and time.monotonic() < guard:
+            assert f.runner.wait_idle(WAIT_S), "a land never ended"  # its answer before the next tick
+            if len(land_times(f.harness, pressed)) == 2:  # denied twice: the third is let through
+                deny_land(f.harness, False)
+            time.sleep(1.0 / config.app.control_hz)  # the loop's pace, not a wait for anything
+            out = f.tick()
+            warned += [r.text for r in out.rulings if r.verdict is Verdict.WARN]
+        assert f.loop.commander.phase is Phase.GROUND
+        assert len(land_times(f.harness, pressed)) == 3
+        assert len(warned) == 2 and all("did not land" in text for text in warned), warned
+        assert not f.harness.motors_on()
 
 
 def unanswered_takeoff(name: str) -> Harness:

@@ -169,10 +169,11 @@ def test_a_refused_land_is_asked_again_with_a_warning_each_time_for_ever_by_defa
     c = in_phase(Phase.LANDING, SafetyConfig(land_retry_s=2.0, land_attempts=3))
     t = 10.0
     for attempt in range(1, 7):  # past land_attempts: "retry", the default, keeps asking
-        assert f"{attempt} time(s): hovering and asking again in 2 s" in refused_land(c, t)
+        times = "1 time" if attempt == 1 else f"{attempt} times"
+        assert f"{times}: hovering and asking again in 2 s" in refused_land(c, t)
         retries = ticks(c, t, t + 3.0)
         assert [(when, send) for when, _, send in retries] == [(t + 2.0, Command.LAND)]
-        assert f"refused {attempt} time(s)" in retries[0][1]
+        assert f"refused {times}" in retries[0][1]
         t += 3.0
     assert c.phase is Phase.LANDING
 

@@ -267,7 +267,7 @@ def test_a_land_the_vehicle_refuses_is_told_on_the_console_the_hud_and_the_log(
     app.press_and_tick("l")
     assert app.flight.runner.wait_idle(WAIT_S)
     app.gate.step()  # the runner's word reaches the commander
-    told = "the vehicle did not land (CommandDenied: land denied by the vehicle: error), 1 time(s)"
+    told = "the vehicle did not land (CommandDenied: land denied by the vehicle: error), 1 time"
     assert app.flight.loop.commander.phase is Phase.LANDING  # it hovers and asks again
     assert any(told in r.getMessage() for r in caplog.records)
     assert any(told in w["text"] for w in app.flight._warnings.as_json())

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pose2drone.config import SafetyConfig
 from pose2drone.control.modes import Command
 from pose2drone.types import Telemetry
+from pose2drone.wording import plural
 
 
 class Phase(enum.Enum):
@@ -147,7 +148,7 @@ class Commander:
     def _land_refused(self, detail: str, t: float) -> Ruling:
         c = self.config
         self._land_failures += 1
-        told = f"the vehicle did not land ({detail}), {self._land_failures} time(s)"
+        told = f"the vehicle did not land ({detail}), {plural(self._land_failures, 'time')}"
         if self._land_failures < c.land_attempts or c.on_land_refused == "retry":
             self._retry_at = t + c.land_retry_s
             return Ruling(Verdict.WARN, f"{told}: hovering and asking again in {c.land_retry_s:g} s; "
@@ -173,6 +174,6 @@ class Commander:
             self.phase = Phase.AIR  # it flew without us (started in the air, or a takeoff that timed out)
         if self.phase is Phase.LANDING and self._retry_at is not None and t >= self._retry_at:
             self._retry_at = None
-            return [Ruling(Verdict.ACCEPT, f"asking again (refused {self._land_failures} time(s))", Request.LAND,
+            return [Ruling(Verdict.ACCEPT, f"asking again (refused {plural(self._land_failures, 'time')})", Request.LAND,
                            Command.LAND)]
         return []
