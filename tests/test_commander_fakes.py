@@ -170,7 +170,8 @@ def test_a_land_the_vehicle_denies_twice_is_asked_again_with_a_warning_each_time
         assert f.loop.commander.phase is Phase.GROUND
         assert len(land_times(f.harness, pressed)) == 3
         assert len(warned) == 2 and all("did not land" in text for text in warned), warned
-        assert not f.harness.motors_on()
+        # An autopilot reports on the ground a moment before it disarms itself.
+        assert f.harness.wait_for(lambda: not f.harness.motors_on(), WAIT_S)
 
 
 def unanswered_takeoff(name: str) -> Harness:

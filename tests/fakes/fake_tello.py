@@ -36,8 +36,6 @@ from __future__ import annotations
 
 import math
 import random
-import socket
-import struct
 import threading
 import time
 from collections.abc import Callable
@@ -52,25 +50,6 @@ TAKEOFF_S = 8.7  # the recording: `takeoff` -> "ok"
 LAND_S = 4.2  # the recording: `land` -> "ok"
 # The recording's last range reading before rest is 13 cm, 3 above the ground's: lower is down.
 TOUCHDOWN_M = 0.03
-# Linux's SO_TIMESTAMPNS: the kernel stamps each datagram on arrival, so the gap rule measures the
-# wire, not how late this thread got round to reading (the socket module does not name it).
-_SO_TIMESTAMPNS = 35
-OFFSET_TRIES = 3
-
-
-def wall_to_monotonic(wall_ns: int) -> float:
-    """A wall-clock stamp (the kernel's, in ns) on the monotonic clock, in seconds. The offset is
-    read between two wall-clock reads, the narrowest of a few tries (a preemption between the
-    reads would shift it), in integer ns: a float of wall seconds resolves only 0.24 µs."""
-    _, offset = min(_clock_offset() for _ in range(OFFSET_TRIES))
-    return (wall_ns - offset) / 1e9
-
-
-def _clock_offset() -> tuple[int, int]:
-    before = time.time_ns()
-    mono = time.monotonic_ns()
-    after = time.time_ns()
-    return after - before, (before + after) // 2 - mono
 
 
 @dataclass(frozen=True)
@@ -150,11 +129,6 @@ class FakeTello(LoopbackEndpoint):
         self._random = random.Random(seed)
         self._lock = threading.Lock()
         self._state_period_s = 1.0 / state_rate_hz
-        try:
-            self._sock.setsockopt(socket.SOL_SOCKET, _SO_TIMESTAMPNS, 1)
-            self._stamped = True
-        except OSError:
-            self._stamped = False
 
     # -- what tests read ----------------------------------------------------------------------
 
@@ -195,9 +169,7 @@ class FakeTello(LoopbackEndpoint):
         next_state = time.monotonic()
         while not self._stop.is_set():
             try:
-                data, ancillary, _, source = self._sock.recvmsg(65535, socket.CMSG_SPACE(16))
-            except TimeoutError:
-                data = None
+                datagram = self._receive_stamped()
             except OSError:
                 return
             real = time.monotonic()
@@ -205,9 +177,9 @@ class FakeTello(LoopbackEndpoint):
             with self._lock:
                 self._integrate(now - last)
                 last = now
-                if data is not None and not self._lost():
-                    arrived = self._arrival(ancillary)  # recorded at its arrival on the wire, not when read
-                    self.received.append((min(real, arrived), data))
+                if datagram is not None and not self._lost():
+                    data, source, arrived = datagram  # recorded at its arrival on the wire, not when read
+                    self.received.append((arrived, data))
                     self._receive(data.decode("utf-8", "replace").strip(), source, now, arrived)
                 self._move(now)
                 if self.flying and now - self._last_command_t > self.auto_land_s:
@@ -226,14 +198,6 @@ class FakeTello(LoopbackEndpoint):
 
     def _lost(self) -> bool:
         return self.drop_rate > 0 and self._random.random() < self.drop_rate
-
-    def _arrival(self, ancillary: list[tuple[int, int, bytes]]) -> float:
-        """The kernel's arrival time of a datagram, on the monotonic clock."""
-        for level, kind, data in ancillary:
-            if self._stamped and level == socket.SOL_SOCKET and kind == _SO_TIMESTAMPNS:
-                seconds, nanoseconds = struct.unpack("qq", data[:16])
-                return wall_to_monotonic(seconds * 1_000_000_000 + nanoseconds)
-        return time.monotonic()
 
     def _receive(self, text: str, source: tuple[str, int], now: float, arrived: float) -> None:
         word = text.split(" ")[0]

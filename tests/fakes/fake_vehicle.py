@@ -33,7 +33,8 @@ Knobs: `deny` (command id -> MAV_RESULT), `deny_modes`, `unanswered` (command id
 acked), `ignore_first` (command id -> how many tries to leave unanswered), `ack_as` (command id
 -> the command id its ack wrongly names), `in_progress` (command ids answered
 MAV_RESULT_IN_PROGRESS at every try, never finished), `params`, `silent` (sends nothing).
-Everything received is recorded for the tests, and when each heartbeat went out (`heartbeats_sent`).
+Everything received is recorded for the tests with its arrival time (the kernel's, on the monotonic
+clock), and when each heartbeat went out (`heartbeats_sent`).
 """
 
 from __future__ import annotations
@@ -233,21 +234,20 @@ class FakeVehicle(LoopbackEndpoint):
         next_heartbeat = next_telemetry = last
         while not self._stop.is_set():
             try:
-                data, source = self._sock.recvfrom(65535)
-            except TimeoutError:
-                data = None
+                datagram = self._receive_stamped()
             except OSError:
                 return
             now = time.monotonic()
             outgoing: list[object] = []
             with self._lock:
-                if data is not None:
+                if datagram is not None:
+                    data, source, arrived = datagram
                     if source not in self._peers:
                         self._peers.append(source)
                         # A new peer: the 1 Hz train (and the telemetry) start from its first word.
                         next_heartbeat = next_telemetry = now
                     for msg in self._mav.parse_buffer(data) or []:
-                        outgoing.extend(self._handle(msg, now))
+                        outgoing.extend(self._handle(msg, now, arrived))
                 self._integrate(now, now - last)
                 last = now
                 beat = now >= next_heartbeat
@@ -265,11 +265,11 @@ class FakeVehicle(LoopbackEndpoint):
                 for peer in self._targets():
                     self._sock.sendto(data_out, peer)
 
-    def _handle(self, msg: object, now: float) -> list[object]:
+    def _handle(self, msg: object, now: float, arrived: float) -> list[object]:
         kind = msg.get_type()  # type: ignore[attr-defined]
         if kind == "BAD_DATA":
             return []
-        self.received.append(Received(now, msg))
+        self.received.append(Received(arrived, msg))  # recorded at its arrival on the wire, not when read
         if kind == "COMMAND_LONG":
             return self._command(msg, now)
         if kind == "PARAM_REQUEST_READ":
