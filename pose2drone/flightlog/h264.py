@@ -7,6 +7,7 @@ a reader that seeks and a flight that must not wait.
 - a keyframe forced whenever keyframe_s has passed since the last, by the frames' own times (the
   log gets frames at perception's uneven rate, so a count of frames would not bound the gap);
 - the bit rate capped (VBV) at max_kbps, so a busy scene cannot blow up the file;
+- motion searched on luma alone (chroma-me off): a log's colours need no motion of their own;
 - one encoder thread: the flight's threads need the other cores more than x264 does.
 A frame whose size differs from the first is scaled to it (the stream has one size)."""
 
@@ -49,7 +50,8 @@ class H264Encoder:
         width, height = self._size
         if image.shape[1] != width or image.shape[0] != height:
             image = cv2.resize(image, (width, height))
-        frame = av.VideoFrame.from_ndarray(cv2.cvtColor(image, cv2.COLOR_BGR2YUV_I420), format="yuv420p")
+        # Wrapped, not copied: x264 copies the picture in before encode() returns.
+        frame = av.VideoFrame.from_numpy_buffer(cv2.cvtColor(image, cv2.COLOR_BGR2YUV_I420), format="yuv420p")
         # Monotonic pts, even for two frames within one millisecond.
         frame.pts = self._last_pts = max(self._last_pts + 1, round((t - self._first_t) / TIME_BASE))
         frame.time_base = TIME_BASE
@@ -76,6 +78,6 @@ class H264Encoder:
         codec.thread_count = 1
         rate = f"vbv-maxrate={self._max_kbps}:vbv-bufsize={self._max_kbps}"
         codec.options = {"preset": "ultrafast", "tune": "zerolatency", "crf": str(self._crf),
-                         "x264-params": f"repeat-headers=1:keyint=infinite:scenecut=0:{rate}"}
+                         "x264-params": f"repeat-headers=1:keyint=infinite:scenecut=0:chroma-me=0:{rate}"}
         self._codec = codec
         self._first_t = t
