@@ -20,22 +20,23 @@ Animation = Callable[[float], Posture]
 PoseSampler = Callable[[np.random.Generator, BodyParams], Animation]
 
 
-def _u(rng: np.random.Generator, lo: float, hi: float) -> float:
+def uniform(rng: np.random.Generator, lo: float, hi: float) -> float:
     return float(rng.uniform(lo, hi))
 
 
-def _hanging(rng: np.random.Generator) -> ArmPose:
-    return ArmPose(_u(rng, 0, 15), _u(rng, -20, 30), _u(rng, 0, 25), 0.0, 0.0, 1.0)
+def hanging_arm(rng: np.random.Generator) -> ArmPose:
+    """An arm at rest by the side, a little forward or back, the elbow loose."""
+    return ArmPose(uniform(rng, 0, 15), uniform(rng, -20, 30), uniform(rng, 0, 25), 0.0, 0.0, 1.0)
 
 
 def _standing(rng: np.random.Generator, right: ArmPose, left: ArmPose) -> Posture:
     rl, ll = standing_legs(rng)
-    return Posture(right_arm=right, left_arm=left, right_leg=rl, left_leg=ll, torso_pitch_deg=_u(rng, -3, 8))
+    return Posture(right_arm=right, left_arm=left, right_leg=rl, left_leg=ll, torso_pitch_deg=uniform(rng, -3, 8))
 
 
 def _one_arm(rng: np.random.Generator, active: ArmPose) -> tuple[ArmPose, ArmPose]:
     """The active arm on a random side, the other hanging."""
-    return (active, _hanging(rng)) if rng.random() < 0.5 else (_hanging(rng), active)
+    return (active, hanging_arm(rng)) if rng.random() < 0.5 else (hanging_arm(rng), active)
 
 
 def _static(posture: Posture) -> Animation:
@@ -43,12 +44,12 @@ def _static(posture: Posture) -> Animation:
 
 
 def arms_hanging(rng: np.random.Generator, body: BodyParams) -> Animation:
-    return _static(_standing(rng, _hanging(rng), _hanging(rng)))
+    return _static(_standing(rng, hanging_arm(rng), hanging_arm(rng)))
 
 
 def walking(rng: np.random.Generator, body: BodyParams) -> Animation:
-    swing, stride, flex = _u(rng, 10, 35), _u(rng, 12, 25), _u(rng, 5, 30)
-    lean = _u(rng, 0, 8)
+    swing, stride, flex = uniform(rng, 10, 35), uniform(rng, 12, 25), uniform(rng, 5, 30)
+    lean = uniform(rng, 0, 8)
 
     def at(phase: float) -> Posture:
         s = math.sin(2 * math.pi * phase)
@@ -64,24 +65,24 @@ def hands_on_hips(rng: np.random.Generator, body: BodyParams) -> Animation:
     H = body.height_m
     inside = body.length_m("shoulder_width") / 2 - body.length_m("hip_width") / 2 - 0.03 * H
     def arm() -> ArmPose:
-        waist = np.array([-inside + _u(rng, -0.02, 0.02) * H, -_u(rng, 0.21, 0.27) * H, _u(rng, -0.04, 0.03) * H])
-        return arm_reaching(waist, np.array([1.0, 0.0, _u(rng, -0.6, 0.2)]), body)
+        waist = np.array([-inside + uniform(rng, -0.02, 0.02) * H, -uniform(rng, 0.21, 0.27) * H, uniform(rng, -0.04, 0.03) * H])
+        return arm_reaching(waist, np.array([1.0, 0.0, uniform(rng, -0.6, 0.2)]), body)
     return _static(_standing(rng, arm(), arm()))
 
 
 def arms_crossed(rng: np.random.Generator, body: BodyParams) -> Animation:
-    arm = lambda: ArmPose(_u(rng, 15, 40), _u(rng, 100, 135), _u(rng, 100, 135), -1.0, 0.4, _u(rng, -0.2, 0.2))
+    arm = lambda: ArmPose(uniform(rng, 15, 40), uniform(rng, 100, 135), uniform(rng, 100, 135), -1.0, 0.4, uniform(rng, -0.2, 0.2))
     return _static(_standing(rng, arm(), arm()))
 
 
 def one_arm_raised(rng: np.random.Generator, body: BodyParams) -> Animation:
-    return _static(_standing(rng, *_one_arm(rng, ArmPose(_u(rng, 130, 180), _u(rng, -20, 40), _u(rng, 0, 30), -1.0, 0.0, 0.0))))
+    return _static(_standing(rng, *_one_arm(rng, ArmPose(uniform(rng, 130, 180), uniform(rng, -20, 40), uniform(rng, 0, 30), -1.0, 0.0, 0.0))))
 
 
 def waving(rng: np.random.Generator, body: BodyParams) -> Animation:
-    elevation, plane, flex = _u(rng, 60, 110), _u(rng, 0, 40), _u(rng, 60, 100)
-    amplitude = _u(rng, 15, 30)
-    rest = _hanging(rng)
+    elevation, plane, flex = uniform(rng, 60, 110), uniform(rng, 0, 40), uniform(rng, 60, 100)
+    amplitude = uniform(rng, 15, 30)
+    rest = hanging_arm(rng)
     right_side = rng.random() < 0.5
     legs = standing_legs(rng)
 
@@ -98,55 +99,55 @@ def phone_at_ear(rng: np.random.Generator, body: BodyParams) -> Animation:
     """The hand at the ear, the elbow down and forward or out."""
     H = body.height_m
     ear = np.array([body.head_width / 2 * H - body.length_m("shoulder_width") / 2, (body.nose_rise + 0.013) * H, 0.01 * H])
-    phone = arm_reaching(ear, np.array([_u(rng, 0.0, 1.0), -1.0, _u(rng, 0.2, 1.0)]), body)
+    phone = arm_reaching(ear, np.array([uniform(rng, 0.0, 1.0), -1.0, uniform(rng, 0.2, 1.0)]), body)
     return _static(_standing(rng, *_one_arm(rng, phone)))
 
 
 def t_pose(rng: np.random.Generator, body: BodyParams) -> Animation:
-    arm = lambda: ArmPose(_u(rng, 78, 100), _u(rng, -10, 15), _u(rng, 0, 15), 0.0, 1.0, 0.0)
+    arm = lambda: ArmPose(uniform(rng, 78, 100), uniform(rng, -10, 15), uniform(rng, 0, 15), 0.0, 1.0, 0.0)
     return _static(_standing(rng, arm(), arm()))
 
 
 def reaching(rng: np.random.Generator, body: BodyParams) -> Animation:
     """Both hands down to a table top at hip height (the arm ~30° ahead of vertical), or one up to
     a shelf (a straight arm level ahead is the side gesture itself, and both arms up Cheese)."""
-    down = lambda: ArmPose(_u(rng, 15, 45), _u(rng, 50, 100), _u(rng, 0, 30), 0.0, 1.0, 0.0)
+    down = lambda: ArmPose(uniform(rng, 15, 45), uniform(rng, 50, 100), uniform(rng, 0, 30), 0.0, 1.0, 0.0)
     if rng.random() < 0.5:
         return _static(_standing(rng, down(), down()))
-    up = ArmPose(_u(rng, 135, 165), _u(rng, 50, 100), _u(rng, 0, 30), 0.0, 1.0, 0.0)
+    up = ArmPose(uniform(rng, 135, 165), uniform(rng, 50, 100), uniform(rng, 0, 30), 0.0, 1.0, 0.0)
     return _static(_standing(rng, *_one_arm(rng, up)))
 
 
 def sitting(rng: np.random.Generator, body: BodyParams) -> Animation:
-    lap = lambda: ArmPose(_u(rng, 15, 40), _u(rng, 70, 100), _u(rng, 30, 70), 0.0, -0.3, 1.0)
-    leg = lambda: LegPose(_u(rng, 80, 100), _u(rng, 80, 100))
-    return _static(Posture(right_arm=lap(), left_arm=lap(), right_leg=leg(), left_leg=leg(), torso_pitch_deg=_u(rng, -10, 15)))
+    lap = lambda: ArmPose(uniform(rng, 15, 40), uniform(rng, 70, 100), uniform(rng, 30, 70), 0.0, -0.3, 1.0)
+    leg = lambda: LegPose(uniform(rng, 80, 100), uniform(rng, 80, 100))
+    return _static(Posture(right_arm=lap(), left_arm=lap(), right_leg=leg(), left_leg=leg(), torso_pitch_deg=uniform(rng, -10, 15)))
 
 
 def squatting(rng: np.random.Generator, body: BodyParams) -> Animation:
-    forward = lambda: ArmPose(_u(rng, 40, 90), _u(rng, 70, 100), _u(rng, 0, 40), 0.0, 1.0, 0.0)
-    leg = lambda: LegPose(_u(rng, 100, 130), _u(rng, 110, 140))
-    return _static(Posture(right_arm=forward(), left_arm=forward(), right_leg=leg(), left_leg=leg(), torso_pitch_deg=_u(rng, 20, 45)))
+    forward = lambda: ArmPose(uniform(rng, 40, 90), uniform(rng, 70, 100), uniform(rng, 0, 40), 0.0, 1.0, 0.0)
+    leg = lambda: LegPose(uniform(rng, 100, 130), uniform(rng, 110, 140))
+    return _static(Posture(right_arm=forward(), left_arm=forward(), right_leg=leg(), left_leg=leg(), torso_pitch_deg=uniform(rng, 20, 45)))
 
 
 def bending(rng: np.random.Generator, body: BodyParams) -> Animation:
-    pitch = _u(rng, 45, 100)
-    down = lambda: ArmPose(pitch + _u(rng, -15, 15), _u(rng, 80, 100), _u(rng, 0, 25), 0.0, 0.0, 1.0)
+    pitch = uniform(rng, 45, 100)
+    down = lambda: ArmPose(pitch + uniform(rng, -15, 15), uniform(rng, 80, 100), uniform(rng, 0, 25), 0.0, 0.0, 1.0)
     legs = standing_legs(rng)
     return _static(Posture(right_arm=down(), left_arm=down(), right_leg=legs[0], left_leg=legs[1], torso_pitch_deg=pitch))
 
 
 def lying_down(rng: np.random.Generator, body: BodyParams) -> Animation:
-    along = lambda: ArmPose(_u(rng, 0, 30), _u(rng, -20, 20), _u(rng, 0, 40), 0.0, 0.0, 1.0)
-    overhead = lambda: ArmPose(_u(rng, 140, 180), _u(rng, -20, 20), _u(rng, 0, 40), -1.0, 0.0, 0.0)
+    along = lambda: ArmPose(uniform(rng, 0, 30), uniform(rng, -20, 20), uniform(rng, 0, 40), 0.0, 0.0, 1.0)
+    overhead = lambda: ArmPose(uniform(rng, 140, 180), uniform(rng, -20, 20), uniform(rng, 0, 40), -1.0, 0.0, 0.0)
     arm = along if rng.random() < 0.7 else overhead
-    leg = lambda: LegPose(_u(rng, 0, 30), _u(rng, 0, 40))
+    leg = lambda: LegPose(uniform(rng, 0, 30), uniform(rng, 0, 40))
     return _static(Posture(right_arm=arm(), left_arm=arm(), right_leg=leg(), left_leg=leg(),
-                           body_pitch_deg=_u(rng, -95, -80)))
+                           body_pitch_deg=uniform(rng, -95, -80)))
 
 
 def push_up(rng: np.random.Generator, body: BodyParams) -> Animation:
-    tilt, plane = _u(rng, 70, 90), _u(rng, 80, 100)
+    tilt, plane = uniform(rng, 70, 90), uniform(rng, 80, 100)
 
     def at(phase: float) -> Posture:
         flex = 45.0 * (1 - math.cos(2 * math.pi * phase))
@@ -157,8 +158,8 @@ def push_up(rng: np.random.Generator, body: BodyParams) -> Animation:
 
 
 def plank(rng: np.random.Generator, body: BodyParams) -> Animation:
-    arm = lambda: ArmPose(_u(rng, 80, 100), _u(rng, 80, 100), _u(rng, 80, 100), 0.0, 1.0, 0.0)
-    return _static(Posture(right_arm=arm(), left_arm=arm(), body_pitch_deg=_u(rng, 75, 90)))
+    arm = lambda: ArmPose(uniform(rng, 80, 100), uniform(rng, 80, 100), uniform(rng, 80, 100), 0.0, 1.0, 0.0)
+    return _static(Posture(right_arm=arm(), left_arm=arm(), body_pitch_deg=uniform(rng, 75, 90)))
 
 
 EVERYDAY_POSES: dict[str, PoseSampler] = {
@@ -182,21 +183,33 @@ EVERYDAY_POSES: dict[str, PoseSampler] = {
 PHASE_RATE_HZ = {"walking": 0.9, "waving": 2.0, "push_up": 0.5}
 
 
-def everyday_motion(rng: np.random.Generator, body: BodyParams, duration_s: float, fps: float) -> Iterator[tuple[str, Posture]]:
-    """One posture per frame: everyday poses held 1-4 s each, blended into one another over 0.5-1.5 s."""
+# rate(name, rng): the cycles per second of one take of the named pose.
+Rate = Callable[[str, np.random.Generator], float]
+# motion(rng, body, duration_s, fps): one (pose name, posture) per frame.
+Motion = Callable[[np.random.Generator, BodyParams, float, float], Iterator[tuple[str, Posture]]]
+
+
+def pose_sequence(rng: np.random.Generator, body: BodyParams, duration_s: float, fps: float,
+                  poses: dict[str, PoseSampler], rate: Rate, hold_s: tuple[float, float]) -> Iterator[tuple[str, Posture]]:
+    """One posture per frame: random poses held `hold_s` each, blended into one another over 0.5-1.5 s."""
     frames = int(round(duration_s * fps))
     previous: Posture | None = None
     frame = 0
     while frame < frames:
-        name = list(EVERYDAY_POSES)[rng.integers(len(EVERYDAY_POSES))]
-        animation = EVERYDAY_POSES[name](rng, body)
-        rate, phase0 = PHASE_RATE_HZ.get(name, 0.0), float(rng.random())
-        blend_frames = int(_u(rng, 0.5, 1.5) * fps) if previous is not None else 0
-        hold_frames = int(_u(rng, 1.0, 4.0) * fps)
+        name = list(poses)[rng.integers(len(poses))]
+        animation = poses[name](rng, body)
+        hz, phase0 = rate(name, rng), float(rng.random())
+        blend_frames = int(uniform(rng, 0.5, 1.5) * fps) if previous is not None else 0
+        hold_frames = int(uniform(rng, *hold_s) * fps)
         for k in range(min(blend_frames + hold_frames, frames - frame)):
-            posture = animation((phase0 + rate * k / fps) % 1.0)
+            posture = animation((phase0 + hz * k / fps) % 1.0)
             if k < blend_frames and previous is not None:
                 posture = blend(previous, posture, (k + 1) / (blend_frames + 1))
             yield name, posture
         previous = posture
         frame += blend_frames + hold_frames
+
+
+def everyday_motion(rng: np.random.Generator, body: BodyParams, duration_s: float, fps: float) -> Iterator[tuple[str, Posture]]:
+    """Everyday poses held 1-4 s each."""
+    return pose_sequence(rng, body, duration_s, fps, EVERYDAY_POSES, lambda name, _: PHASE_RATE_HZ.get(name, 0.0), (1.0, 4.0))
