@@ -17,7 +17,8 @@ from pose2drone.eval.gestures.evaluation import Scores, count_events, score
 from pose2drone.eval.gestures.photo_eval import evaluate_photos
 from pose2drone.eval.gestures.plots import confusion_png, noise_png
 from pose2drone.eval.gestures.sizes import SyntheticSizes
-from pose2drone.eval.gestures.synthetic import SyntheticProtocol, everyday_samples, everyday_stream, gesture_samples
+from pose2drone.eval.gestures.synthetic import (FORESHORTENED_VIEWS, SyntheticProtocol, everyday_samples,
+                                                everyday_stream, foreshortened, gesture_samples, signal_stream)
 from pose2drone.gestures.classifier import GestureClassifier
 from pose2drone.gestures.learned_profile import LearnedClassifier
 from pose2drone.gestures.profiles import frame_classifier
@@ -26,6 +27,9 @@ from pose2drone.gestures.table import NO_GESTURE, GestureTable
 from pose2drone.perception.view import ViewEstimator
 
 PAPER = "paper"
+# The foreshortened views and the arm signals draw from their own streams of the seed, so the
+# standard set's figures stay what they were for it.
+FORESHORTENED_STREAM, SIGNAL_STREAM = 1, 2
 
 
 def _classifiers(config: Config, table: GestureTable) -> dict[str, GestureClassifier | LearnedClassifier]:
@@ -33,13 +37,16 @@ def _classifiers(config: Config, table: GestureTable) -> dict[str, GestureClassi
     return {name: frame_classifier(config.gestures, table, name) for name in (config.gestures.profile, PAPER)}
 
 
+def _recall(scores: Scores) -> dict[str, object]:
+    return {"mean_accuracy": scores.mean_accuracy, "min_accuracy": scores.min_accuracy, "per_gesture": scores.per_gesture}
+
+
 def _summary(scores: Scores) -> dict[str, object]:
-    return {
-        "mean_accuracy": scores.mean_accuracy,
-        "min_accuracy": scores.min_accuracy,
-        "per_gesture": scores.per_gesture,
-        "false_trigger_rate": scores.false_trigger_rate,
-    }
+    return {**_recall(scores), "false_trigger_rate": scores.false_trigger_rate}
+
+
+def _events(events: dict[str, int], minutes: float) -> dict[str, object]:
+    return {"false_events_10min": sum(events.values()) * 10.0 / minutes, "false_events": events}
 
 
 def _table(title: str, scores: dict[str, Scores]) -> list[str]:
@@ -91,8 +98,7 @@ def synthetic(config: Config, out_dir: Path, seed: int, sizes: SyntheticSizes = 
         "source": "synthetic",
         "profile": config.gestures.profile,
         **_summary(active),
-        "false_events_10min": sum(events.values()) * 10.0 / sizes.everyday_minutes,
-        "false_events": events,
+        **_events(events, sizes.everyday_minutes),
         "everyday_minutes": sizes.everyday_minutes,
         "joint_noise": protocol.noise.joint_noise,
         "samples_per_gesture": sizes.per_gesture,
@@ -101,12 +107,51 @@ def synthetic(config: Config, out_dir: Path, seed: int, sizes: SyntheticSizes = 
         "paper_profile": _summary(scores[PAPER]),
         **pngs,
     }
+    fore, fore_lines = _foreshortened(config, table, classifiers, views, np.random.default_rng((seed, FORESHORTENED_STREAM)),
+                                      sizes, protocol, out_dir, track)
+    waving, waving_lines = _waving(config, table, list(classifiers), views, np.random.default_rng((seed, SIGNAL_STREAM)),
+                                   sizes, protocol, track)
+    figures.update(foreshortened=fore, waving=waving)
     lines = _table(f"Table II, synthetic: N = 1, joint noise {100 * protocol.noise.joint_noise:.1f}% of height, "
                    f"{sizes.per_gesture} per gesture", scores)
     lines.append(f"false events in {sizes.everyday_minutes:g} min of everyday motion "
                  f"(N = {config.gestures.stable_frames}, {sizes.fps:g} FPS): {sum(events.values())} {events or ''}")
-    lines += [f"wrote {pngs['confusion_png']}", f"wrote {pngs['noise_png']}"]
+    lines += fore_lines + waving_lines
+    lines += [f"wrote {png}" for png in (pngs["confusion_png"], fore["confusion_png"], pngs["noise_png"])]
     return figures, "\n".join(lines)
+
+
+def _foreshortened(config: Config, table: GestureTable, classifiers: dict[str, GestureClassifier | LearnedClassifier],
+                   views: ViewEstimator, rng: np.random.Generator, sizes: SyntheticSizes, protocol: SyntheticProtocol,
+                   out_dir: Path, track: Track) -> tuple[dict, list[str]]:
+    """Recall of every gesture seen from above and below, the arms turned toward the camera."""
+    fore_protocol = foreshortened(protocol)
+    scores = score(track(gesture_samples(table, sizes.per_gesture, rng, fore_protocol), "foreshortened views",
+                         sizes.per_gesture * len(table.names)), classifiers, views)
+    profile = config.gestures.profile
+    png = str(confusion_png(scores[profile], out_dir / "confusion_foreshortened.png",
+                            f"foreshortened views, {profile} profile, N = 1"))
+    low, high = FORESHORTENED_VIEWS.elevation_deg
+    section = {"elevation_deg": [low, high], "arm_turn_deg": fore_protocol.arm_turn_deg,
+               "samples_per_gesture": sizes.per_gesture, **_recall(scores[profile]),
+               "paper_profile": _recall(scores[PAPER]), "confusion_png": png}
+    lines = _table(f"foreshortened views: the camera {low:g}° to {high:g}° from the shoulders, the arms turned up to "
+                   f"{fore_protocol.arm_turn_deg:g}° toward it, {sizes.per_gesture} per gesture", scores)
+    return section, lines
+
+
+def _waving(config: Config, table: GestureTable, profiles: list[str], views: ViewEstimator, rng: np.random.Generator,
+            sizes: SyntheticSizes, protocol: SyntheticProtocol, track: Track) -> tuple[dict, list[str]]:
+    """Gesture events over waving, beckoning and sweeping arms, by each profile's recognizer."""
+    minutes = sizes.signal_minutes
+    stream = list(track(signal_stream(minutes * 60, sizes.fps, rng, protocol), "arm signals", round(minutes * 60 * sizes.fps)))
+    events = {name: count_events(stream, GestureRecognizer(dataclasses.replace(config.gestures, profile=name), table), views)
+              for name in profiles}
+    profile = config.gestures.profile
+    section = {"minutes": minutes, **_events(events[profile], minutes), "paper_profile": _events(events[PAPER], minutes)}
+    lines = [f"false events in {minutes:g} min of waving, beckoning and sweeping arms, {name} profile "
+             f"(N = {config.gestures.stable_frames}): {sum(e.values())} {e or ''}" for name, e in events.items()]
+    return section, lines
 
 
 def openpose(config: Config, root: Path, out_dir: Path) -> tuple[dict, str]:

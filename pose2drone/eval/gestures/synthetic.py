@@ -1,22 +1,25 @@
 """Labelled synthetic skeletons for the evaluation: the gestures under the paper's rotating
-protocol, everyday poses that are no gesture, and ten minutes of everyday motion."""
+protocol (or foreshortened), everyday poses that are no gesture, and minutes of everyday motion
+or of arm signals that are no gesture."""
 
 from __future__ import annotations
 
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from pose2drone.geometry.body import BodyParams, sample_body
 from pose2drone.geometry.camera import PinholeCamera
 from pose2drone.gestures.table import NO_GESTURE, FrontalGesture, GestureTable, SideGesture
-from pose2drone.sim.everyday import EVERYDAY_POSES, everyday_motion
+from pose2drone.sim.arm_turn import arms_toward_camera
+from pose2drone.sim.everyday import EVERYDAY_POSES, Motion, everyday_motion
 from pose2drone.sim.gesture_poses import Variation, gesture_posture, side_heading_offset_deg
 from pose2drone.sim.kinematics import Placement, pose_person
 from pose2drone.sim.observe import ObservationNoise, observe
 from pose2drone.sim.posture import Posture
-from pose2drone.sim.scene import ViewSampling, place_facing
+from pose2drone.sim.scene import ElevatedViews, ViewSampling, place_facing
+from pose2drone.sim.signals import signal_motion
 from pose2drone.types import Joint, Skeleton
 
 # A test photo of a gesture shows the arms: placements that crop them are drawn again.
@@ -32,13 +35,26 @@ class SyntheticProtocol:
     """The rotating protocol: frontal gestures turned up to ±front_turn_deg from the front and the
     back, side gestures within ±side_turn_deg of a clean side view (the view rule, shoulders
     within γ = 0.5 nose-to-neck lengths, holds only near a true profile); no-gesture poses at any
-    heading."""
+    heading. arm_turn_deg: each gesturing arm turned toward the camera by up to this."""
 
     noise: ObservationNoise = field(default_factory=ObservationNoise)
     variation: Variation = field(default_factory=Variation)
-    views: ViewSampling = field(default_factory=ViewSampling)
+    views: ViewSampling | ElevatedViews = field(default_factory=ViewSampling)
     front_turn_deg: float = 35.0
     side_turn_deg: float = 5.0
+    arm_turn_deg: float = 0.0
+
+
+# The foreshortened views: the camera up to 40° above or below the shoulders, the arms turned
+# toward it by up to 60°.
+FORESHORTENED_VIEWS = ElevatedViews()
+FORESHORTENED_ARM_TURN_DEG = 60.0
+
+
+def foreshortened(protocol: SyntheticProtocol = SyntheticProtocol()) -> SyntheticProtocol:
+    """The protocol seen from up to 40° above and below the shoulders, the arms turned toward the
+    camera: how a drone sees a person gesturing at it from wherever it hovers."""
+    return replace(protocol, views=FORESHORTENED_VIEWS, arm_turn_deg=FORESHORTENED_ARM_TURN_DEG)
 
 
 def heading_offset(gesture: FrontalGesture | SideGesture, rng: np.random.Generator, protocol: SyntheticProtocol) -> float:
@@ -66,7 +82,10 @@ def gesture_samples(table: GestureTable, per_gesture: int, rng: np.random.Genera
         for _ in range(per_gesture):
             body = sample_body(rng)
             posture = gesture_posture(gesture, rng, protocol.variation)
-            placement, camera = framed(body, posture, heading_offset(gesture, rng, protocol), rng, protocol)
+            offset = heading_offset(gesture, rng, protocol)
+            if protocol.arm_turn_deg:
+                posture = arms_toward_camera(posture, offset, protocol.arm_turn_deg, rng)
+            placement, camera = framed(body, posture, offset, rng, protocol)
             yield gesture.name, observe(pose_person(body, posture, placement), camera, protocol.noise, rng)
 
 
@@ -83,14 +102,26 @@ def everyday_samples(per_pose: int, rng: np.random.Generator,
 
 def everyday_stream(duration_s: float, fps: float, rng: np.random.Generator,
                     protocol: SyntheticProtocol = SyntheticProtocol()) -> Iterator[tuple[float, Skeleton]]:
-    """Everyday motion in front of a hovering camera, turning as people do; a new person and
-    shot every minute."""
+    """Everyday motion (sim/everyday.py): no gesture."""
+    return motion_stream(everyday_motion, duration_s, fps, rng, protocol)
+
+
+def signal_stream(duration_s: float, fps: float, rng: np.random.Generator,
+                  protocol: SyntheticProtocol = SyntheticProtocol()) -> Iterator[tuple[float, Skeleton]]:
+    """Waving, beckoning and sweeping arms (sim/signals.py): motion that must complete no gesture."""
+    return motion_stream(signal_motion, duration_s, fps, rng, protocol)
+
+
+def motion_stream(motion: Motion, duration_s: float, fps: float, rng: np.random.Generator,
+                  protocol: SyntheticProtocol) -> Iterator[tuple[float, Skeleton]]:
+    """The motion in front of a hovering camera, turning as people do; a new person and shot
+    every minute."""
     k = 0
     for start in np.arange(0.0, duration_s, SHOT_S):
         body = sample_body(rng)
         placement, camera = place_facing(body, 0.0, rng, protocol.views)
         turn_rate_dps = 0.0
-        for _, posture in everyday_motion(rng, body, min(SHOT_S, duration_s - start), fps):
+        for _, posture in motion(rng, body, min(SHOT_S, duration_s - start), fps):
             # A smooth random walk of the heading: people turn, and stop turning.
             turn_rate_dps = TURN_MEMORY * turn_rate_dps + rng.normal(0.0, TURN_KICK_DPS)
             placement = Placement(placement.x, placement.y, placement.heading_deg + turn_rate_dps / fps)
