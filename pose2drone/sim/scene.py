@@ -57,9 +57,8 @@ class ElevatedViews:
             far = min(far, (shoulders - self.min_lens_m) / math.tan(math.radians(-elevation)))
         distance = float(rng.uniform(self.distance_m[0], max(far, self.distance_m[0])))
         lateral = float(rng.uniform(-self.off_axis, self.off_axis)) * distance
-        lens_z = shoulders + math.hypot(distance, lateral) * math.tan(math.radians(elevation))
-        pitch = math.degrees(math.atan2(lens_z - shoulders, distance))
-        return distance, lateral, CameraPose(z=lens_z, pitch_deg=pitch)
+        lens_z = shoulders + distance * math.tan(math.radians(elevation))
+        return distance, lateral, CameraPose(z=lens_z, pitch_deg=elevation)
 
 
 def place_facing(body: BodyParams, heading_offset_deg: float, rng: np.random.Generator,
