@@ -64,6 +64,40 @@ def test_the_command_prints_one_json_object_with_the_issues_keys(tmp_path, capsy
     assert figures["noise_curve"]["joint_noise"][0] == 0.0
 
 
+def test_the_json_has_the_foreshortened_views_and_the_waving_arms_beside_the_standard_set(tmp_path, capsys):
+    assert main(["eval", "gestures", "--synthetic", "--json", "--per-gesture", "4", "--minutes", "0.2",
+                 "--out", str(tmp_path)]) == 0
+    figures = json.loads(capsys.readouterr().out)
+    fore = figures["foreshortened"]
+    assert fore["elevation_deg"] == [-40.0, 40.0] and fore["arm_turn_deg"] == 60.0 and fore["samples_per_gesture"] == 4
+    for recall in (fore, fore["paper_profile"]):
+        assert set(recall["per_gesture"]) == set(TABLE.names)
+        assert recall["min_accuracy"] == min(recall["per_gesture"].values())
+        assert recall["mean_accuracy"] == pytest.approx(np.mean(list(recall["per_gesture"].values())))
+    assert (tmp_path / "confusion_foreshortened.png").read_bytes()[:4] == b"\x89PNG"
+    waving = figures["waving"]
+    assert waving["minutes"] == 0.2
+    for events in (waving, waving["paper_profile"]):
+        assert set(events["false_events"]) <= set(TABLE.names)
+        assert events["false_events_10min"] == pytest.approx(sum(events["false_events"].values()) * 10 / 0.2)
+
+
+def test_the_new_sets_draw_from_their_own_streams_so_the_standard_figures_stay(tmp_path):
+    from dataclasses import replace
+
+    from pose2drone.config import Config
+    from pose2drone.eval.gestures import eval_runs
+    from pose2drone.eval.gestures.sizes import SyntheticSizes
+
+    sizes = SyntheticSizes(per_gesture=3, per_everyday_pose=1, noise_levels=(0.0,), per_gesture_per_noise=1,
+                           everyday_minutes=0.05, signal_minutes=0.05)
+    standard = lambda figures: {k: v for k, v in figures.items() if k not in ("foreshortened", "waving")}
+    short, _ = eval_runs.synthetic(Config(), tmp_path, 7, sizes)
+    longer, _ = eval_runs.synthetic(Config(), tmp_path, 7, replace(sizes, signal_minutes=0.1))
+    assert standard(short) == standard(longer) and short["foreshortened"] == longer["foreshortened"]
+    assert longer["waving"]["minutes"] == 0.1
+
+
 def test_the_command_prints_the_table_ii_layout(tmp_path, capsys):
     assert main(["eval", "gestures", "--synthetic", "--per-gesture", "3", "--minutes", "0.05", "--out", str(tmp_path)]) == 0
     text = capsys.readouterr().out
