@@ -35,7 +35,7 @@ class SyntheticProtocol:
     """The rotating protocol: frontal gestures turned up to ±front_turn_deg from the front and the
     back, side gestures within ±side_turn_deg of a clean side view (the view rule, shoulders
     within γ = 0.5 nose-to-neck lengths, holds only near a true profile); no-gesture poses at any
-    heading. arm_turn_deg: each gesturing arm turned toward the camera by up to this."""
+    heading. arm_turn_deg: each arm of a gesture turned toward the camera by up to this."""
 
     noise: ObservationNoise = field(default_factory=ObservationNoise)
     variation: Variation = field(default_factory=Variation)
