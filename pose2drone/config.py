@@ -272,6 +272,10 @@ class GestureProfile(Section):
     # The neck is the shoulders' midpoint: with one of the three unseen, take it from the other two
     # (a single dropped joint then costs no gesture).
     complete_shoulders: bool = False
+    # An Ambiguous view counts as Side when the shoulders lie within this many nose-to-neck
+    # lengths of each other across the image (None = the view rule alone): seen from above or
+    # below, a profile's near and far shoulder separate up and down the image, not across it.
+    side_max_shoulder_dx: float | None = setting(None, NOT_NEGATIVE)
 
 
 @dataclass(frozen=True)
@@ -299,7 +303,13 @@ class LooseGestureProfile(GestureProfile):
       noise of 0.5% of the height stays under 0.1; sweeping from one pose to another does not),
       and each was seen 0.3 s ago (a body rising from a bend shows its arms already in a shape);
     - one dropped point of the shoulder line (neck, shoulders) is put back from the other two:
-      with a 0.2% drop rate per joint the seven a gesture needs lose ~1.4% of frames otherwise.
+      with a 0.2% drop rate per joint the seven a gesture needs lose ~1.4% of frames otherwise;
+    - an Ambiguous view is read as Side where the shoulders lie within 0.4 nose-to-neck lengths
+      across the image: from a drone above or below the shoulders, a profile's shoulders separate
+      up and down the image (0.5-1.4 nose-to-neck lengths apart, 0.02-0.25 across), so the view
+      rule finds them too far apart for Side, and one ear only: Ambiguous (synthetic foreshortened, seed 0: Side-Right 0.35 -> 0.87, Side-Left
+      0.32 -> 0.87; standard 0.95 -> 0.98 and 0.97 -> 1.0; no-gesture false triggers 0.27% ->
+      0.40%, arm signals' events unchanged).
     """
 
     straight_deg: tuple[float, ...] = setting((130.0, 230.0), ANGLES)
@@ -313,6 +323,7 @@ class LooseGestureProfile(GestureProfile):
     min_hand_up_out: float | None = setting(0.1, NOT_NEGATIVE)
     max_hold_motion: float | None = setting(0.15, POSITIVE)
     complete_shoulders: bool = True
+    side_max_shoulder_dx: float | None = setting(0.4, NOT_NEGATIVE)
 
 
 @dataclass(frozen=True)

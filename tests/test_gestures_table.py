@@ -53,6 +53,24 @@ def test_each_side_gesture(pointing, faces_right, name, profile):
     assert classifier(profile).classify(sk, View.FRONT) is None
 
 
+def side_from_above(across: float) -> Skeleton:
+    """Side-Right seen from above the shoulders: the far shoulder shows up the image, not beside."""
+    sk = side_skeleton("right", True)
+    xy = sk.xy.copy()
+    xy[Joint.R_SHOULDER], xy[Joint.L_SHOULDER] = xy[Joint.NECK] + (across / 2, 25), xy[Joint.NECK] - (across / 2, 25)
+    return Skeleton(xy=xy, confidence=sk.confidence)
+
+
+def test_the_default_reads_a_side_gesture_seen_from_above():
+    nose_to_neck = float(np.hypot(30, 60))
+    close, apart = side_from_above(0.39 * nose_to_neck), side_from_above(0.41 * nose_to_neck)
+    assert ViewEstimator(ViewConfig()).estimate(close) is View.AMBIGUOUS  # too far apart for Side, one ear
+    assert classifier().classify(close, View.AMBIGUOUS) == "Side-Right"
+    assert classifier().classify(apart, View.AMBIGUOUS) is None
+    assert classifier().classify(close, View.FRONT) is None  # the view rule read the ears: no profile
+    assert classifier("paper").classify(close, View.AMBIGUOUS) is None
+
+
 @pytest.mark.parametrize(
     "kwargs",
     [

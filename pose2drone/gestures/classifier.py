@@ -89,11 +89,17 @@ class GestureClassifier:
         down = torso_down(points)
         if down is not None and angle_deg(down, IMAGE_DOWN) > self.profile.upright_max_tilt_deg:
             return None  # lying, bending, push-ups: arms then mean nothing
-        if view is View.SIDE:
+        if view is View.SIDE or (view is View.AMBIGUOUS and self._side_from_above(points)):
             return self._side_gesture(points, IMAGE_DOWN if down is None else down)  # no hips: upright
         if down is not None and norm(down) < self.profile.min_torso_ratio * shoulder_width(points):
             return None  # a torso seen end-on: lying towards the camera, bowing
         return self.table.frontal.get(arms)
+
+    def _side_from_above(self, points: list[Point]) -> bool:
+        """A profile seen from above or below: the shoulders close across the image."""
+        ratio = self.profile.side_max_shoulder_dx
+        across = abs(points[Joint.R_SHOULDER][0] - points[Joint.L_SHOULDER][0])
+        return ratio is not None and across <= ratio * norm(sub(points[Joint.NOSE], points[Joint.NECK]))
 
     def _side_gesture(self, points: list[Point], torso: Point) -> str | None:
         """The near arm held straight, perpendicular to the torso, pointing where the face points.
