@@ -295,8 +295,10 @@ class LooseGestureProfile(GestureProfile):
       forearm leaning in, the wrist 0.29-0.35 out (BlazePose skeletons of the Up photos, varied
       as pose2drone/eval/gestures/variations.py does: the 0.35 gate lost 8% of them that the
       paper's rules kept);
-    - the torso within 30° of upright, and at least one shoulder width long (standing: ~1.35
-      synthetic, 1.4-1.8 on the photos; lying towards the camera foreshortens it below);
+    - the torso within 30° of upright, and at least 0.8 shoulder widths long (standing: ~1.35
+      synthetic, 1.4-1.8 on the photos; lying towards the camera foreshortens it below; a drone
+      up to 40° above or below the shoulders shortens it to ~1.0, 1st percentile 0.89: one
+      shoulder width lost Cheese 10% of those views, 0.8 none of the no-gesture figures);
     - limbs seen end-on (pointing at the camera) do not count: an upper arm under 0.4 shoulder
       widths (face on ~0.85), a side arm under 2 nose-to-neck lengths (in profile ~3);
     - a gesture is held: within 0.3 s no elbow or wrist moved more than 0.15 body sizes (pose
@@ -317,7 +319,7 @@ class LooseGestureProfile(GestureProfile):
     side_torso_deg: tuple[float, ...] = setting((50.0, 130.0), ANGLES)
     upright_max_tilt_deg: float = setting(30.0, between(0, 180))
     min_upper_arm_ratio: float = setting(0.4, NOT_NEGATIVE)
-    min_torso_ratio: float = setting(1.0, NOT_NEGATIVE)
+    min_torso_ratio: float = setting(0.8, NOT_NEGATIVE)
     min_side_arm_ratio: float = setting(2.0, NOT_NEGATIVE)
     min_hand_out: float | None = setting(0.35, NOT_NEGATIVE)
     min_hand_up_out: float | None = setting(0.1, NOT_NEGATIVE)

@@ -98,6 +98,19 @@ def test_side_boundaries_paper_and_default():
     assert classifier("default").classify(side_skeleton("right", True, torso_angle=49.5), View.SIDE) is None
 
 
+def with_torso(sk: Skeleton, shoulder_widths: float) -> Skeleton:
+    """The hips this many shoulder widths below the neck: a torso foreshortened in the image."""
+    xy = sk.xy.copy()
+    xy[[Joint.R_HIP, Joint.L_HIP], 1] = xy[Joint.NECK, 1] + shoulder_widths * (xy[Joint.L_SHOULDER, 0] - xy[Joint.R_SHOULDER, 0])
+    return Skeleton(xy=xy, confidence=sk.confidence)
+
+
+def test_the_default_takes_a_torso_seen_from_above_but_not_one_end_on():
+    cheese = skeleton(right="raised", left="raised")
+    assert classifier().classify(with_torso(cheese, 0.85), View.FRONT) == "Cheese"  # from 40° above: ~1.0
+    assert classifier().classify(with_torso(cheese, 0.75), View.FRONT) is None  # lying towards the camera
+
+
 @pytest.mark.parametrize("profile", list(PROFILES))
 def test_no_gesture_pairs_stay_silent(profile):
     for right, left in [("hanging", "hanging"), ("out", "out"), ("forearm_up", "hanging"), ("raised", "out")]:
