@@ -272,6 +272,13 @@ class GestureProfile(Section):
     # The neck is the shoulders' midpoint: with one of the three unseen, take it from the other two
     # (a single dropped joint then costs no gesture).
     complete_shoulders: bool = False
+    # A forearm within this of straight up (down) in the image is forearm_up (_down) where the elbow
+    # angle falls in neither class (None = off): an upper arm turned toward the camera swings up or
+    # down in the image, and the elbow angle with it, while the forearm still shows where it goes.
+    upright_forearm_deg: float | None = setting(None, between(0, 90))
+    # An upper arm seen end-on still takes that state from an upright forearm at least this many
+    # shoulder widths long (None = off): a bent arm whose upper arm points at the camera.
+    end_on_min_forearm: float | None = setting(None, NOT_NEGATIVE)
     # An Ambiguous view counts as Side when the shoulders lie within this many nose-to-neck
     # lengths of each other across the image (None = the view rule alone): seen from above or
     # below, a profile's near and far shoulder separate up and down the image, not across it.
@@ -300,7 +307,17 @@ class LooseGestureProfile(GestureProfile):
       up to 40° above or below the shoulders shortens it to ~1.0, 1st percentile 0.89: one
       shoulder width lost Cheese 10% of those views, 0.8 none of the no-gesture figures);
     - limbs seen end-on (pointing at the camera) do not count: an upper arm under 0.4 shoulder
-      widths (face on ~0.85), a side arm under 2 nose-to-neck lengths (in profile ~3);
+      widths (face on ~0.85), a side arm under 2 nose-to-neck lengths (in profile ~3); but an
+      upper arm end-on with a forearm upright (within 30° of the image's vertical) and at least
+      0.75 shoulder widths long (face on ~0.7, longer nearer the camera) is a bent arm held
+      toward the camera: forearm up or down;
+    - where the elbow angle falls in neither class, an upright forearm (within 30° of vertical)
+      still reads forearm up or down: an upper arm turned toward a camera above or below swings
+      down or up in the image, closing the elbow angle under 45° (synthetic foreshortened, seed
+      0: mean 0.867 -> 0.888, Up 0.82 -> 0.87, Left 0.86 -> 0.91; standard and no-gesture
+      figures unchanged). Not also where the elbow angle reads Straight (arm signals, seed 1:
+      13 -> 16 events, Up and Ccw), nor from a forearm of 0.6 on an upper arm end-on (13 -> 14;
+      with no minimum a T-pose arm at the camera read as forearm up);
     - a gesture is held: within 0.3 s no elbow or wrist moved more than 0.15 body sizes (pose
       noise of 0.5% of the height stays under 0.1; sweeping from one pose to another does not),
       and each was seen 0.3 s ago (a body rising from a bend shows its arms already in a shape);
@@ -309,9 +326,10 @@ class LooseGestureProfile(GestureProfile):
     - an Ambiguous view is read as Side where the shoulders lie within 0.4 nose-to-neck lengths
       across the image: from a drone above or below the shoulders, a profile's shoulders separate
       up and down the image (0.5-1.4 nose-to-neck lengths apart, 0.02-0.25 across), so the view
-      rule finds them too far apart for Side, and one ear only: Ambiguous (synthetic foreshortened, seed 0: Side-Right 0.35 -> 0.87, Side-Left
-      0.32 -> 0.87; standard 0.95 -> 0.98 and 0.97 -> 1.0; no-gesture false triggers 0.27% ->
-      0.40%, arm signals' events unchanged).
+      rule finds them too far apart for Side, and one ear only: Ambiguous (synthetic
+      foreshortened, seed 0: Side-Right 0.35 -> 0.87, Side-Left 0.32 -> 0.87; standard 0.95 ->
+      0.98 and 0.97 -> 1.0; no-gesture false triggers 0.27% -> 0.40%, arm signals' events
+      unchanged).
     """
 
     straight_deg: tuple[float, ...] = setting((130.0, 230.0), ANGLES)
@@ -326,6 +344,8 @@ class LooseGestureProfile(GestureProfile):
     max_hold_motion: float | None = setting(0.15, POSITIVE)
     complete_shoulders: bool = True
     side_max_shoulder_dx: float | None = setting(0.4, NOT_NEGATIVE)
+    upright_forearm_deg: float | None = setting(30.0, between(0, 90))
+    end_on_min_forearm: float | None = setting(0.75, NOT_NEGATIVE)
 
 
 @dataclass(frozen=True)

@@ -125,6 +125,41 @@ def test_default_ignores_an_upper_arm_seen_end_on():
     assert state(short, profile=DEFAULT) is ArmState.NONE
 
 
+def right_arm(upper_px: float, below_level_deg: float, forearm_px: float, tilt_in_deg: float) -> Skeleton:
+    """A frontal skeleton whose right upper arm runs `below_level_deg` under the outward level
+    (negative: above) and whose forearm leans `tilt_in_deg` from straight up toward the body."""
+    sk = skeleton()
+    xy = sk.xy.copy()
+    low, tilt = np.radians(below_level_deg), np.radians(tilt_in_deg)
+    xy[Joint.R_ELBOW] = xy[Joint.R_SHOULDER] + upper_px * np.array([-np.cos(low), np.sin(low)])  # outward: image left
+    xy[Joint.R_WRIST] = xy[Joint.R_ELBOW] + forearm_px * np.array([np.sin(tilt), -np.cos(tilt)])
+    return Skeleton(xy=xy, confidence=sk.confidence)
+
+
+SHOULDER_WIDTH_PX = 120.0  # gesture_skeletons: shoulders 60 px either side of the neck
+
+
+def test_default_reads_up_from_a_long_upright_forearm_on_an_upper_arm_seen_end_on():
+    # Up held toward the camera: the upper arm a third of the shoulder width, the elbow at ~105°,
+    # the forearm long and upright.
+    up = right_arm(SHOULDER_WIDTH_PX / 3, -15.0, 0.83 * SHOULDER_WIDTH_PX, 0.0)
+    assert state(up, profile=DEFAULT) is ArmState.FOREARM_UP
+    assert state(up, profile=dataclasses.replace(DEFAULT, end_on_min_forearm=None)) is ArmState.NONE
+    # Truly pointing at the camera: the upper arm and the forearm both short.
+    at_camera = right_arm(8.0, -15.0, 0.3 * SHOULDER_WIDTH_PX, 0.0)
+    assert state(at_camera, profile=DEFAULT) is ArmState.NONE
+
+
+@pytest.mark.parametrize("tilt_in_deg, expected", [(25.0, ArmState.FOREARM_UP), (35.0, ArmState.NONE)])
+def test_default_reads_an_upright_forearm_where_the_elbow_angle_falls_in_no_class(tilt_in_deg, expected):
+    # The upper arm 48° below level (seen from above, turned toward the camera), the forearm
+    # upright: the elbow angle, 42° and less, is in neither class.
+    sk = right_arm(90.0, 48.0, 75.0, tilt_in_deg)
+    assert state(sk, profile=DEFAULT) is expected
+    assert state(sk, profile=dataclasses.replace(DEFAULT, upright_forearm_deg=None)) is ArmState.NONE
+    assert state(sk, profile=PAPER) is ArmState.NONE
+
+
 @pytest.mark.parametrize("joint", [Joint.NECK, Joint.R_SHOULDER, Joint.R_ELBOW, Joint.R_WRIST])
 def test_a_missing_joint_gives_none(joint):
     assert state(skeleton(right="forearm_up", unseen=(joint,))) is ArmState.NONE

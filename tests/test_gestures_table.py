@@ -101,7 +101,8 @@ def test_side_boundaries_paper_and_default():
 def with_torso(sk: Skeleton, shoulder_widths: float) -> Skeleton:
     """The hips this many shoulder widths below the neck: a torso foreshortened in the image."""
     xy = sk.xy.copy()
-    xy[[Joint.R_HIP, Joint.L_HIP], 1] = xy[Joint.NECK, 1] + shoulder_widths * (xy[Joint.L_SHOULDER, 0] - xy[Joint.R_SHOULDER, 0])
+    width = xy[Joint.L_SHOULDER, 0] - xy[Joint.R_SHOULDER, 0]
+    xy[[Joint.R_HIP, Joint.L_HIP], 1] = xy[Joint.NECK, 1] + shoulder_widths * width
     return Skeleton(xy=xy, confidence=sk.confidence)
 
 

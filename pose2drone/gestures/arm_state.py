@@ -6,7 +6,7 @@ import enum
 import math
 
 from pose2drone.config import GestureProfile
-from pose2drone.gestures.geometry import Point, angle_deg, norm, sub
+from pose2drone.gestures.geometry import IMAGE_UP, Point, angle_deg, norm, sub
 from pose2drone.types import Joint
 
 
@@ -86,8 +86,22 @@ def classify_arm(points: list[Point], side: ArmSide, profile: GestureProfile) ->
         return ArmState.NONE
     # The neck is the shoulders' midpoint, so this is the shoulder width even when one is unseen.
     shoulder_width = 2.0 * norm(sub(shoulder, neck))
+    state = arm_shape(shoulder, elbow, wrist, beta, shoulder_width, profile)
+    hand_out = {ArmState.FOREARM_UP: profile.min_hand_up_out, ArmState.FOREARM_DOWN: profile.min_hand_out}.get(state)
+    if hand_out is not None and outward(wrist, shoulder, neck) < hand_out * shoulder_width:
+        return ArmState.NONE  # a hand on the hip, at the ear, behind the head
+    return state
+
+
+def arm_shape(shoulder: Point, elbow: Point, wrist: Point, beta: float, shoulder_width: float,
+              profile: GestureProfile) -> ArmState:
+    """The state by the arm's angles (β at the shoulder), before the hand's place is checked."""
+    forearm = sub(wrist, elbow)
     if norm(sub(elbow, shoulder)) < profile.min_upper_arm_ratio * shoulder_width:
-        return ArmState.NONE  # pointing at (or away from) the camera
+        # Pointing at (or away from) the camera, unless a long upright forearm shows the bend.
+        least = profile.end_on_min_forearm
+        long_forearm = least is not None and norm(forearm) >= least * shoulder_width
+        return upright_forearm(forearm, shoulder_width, profile) if long_forearm else ArmState.NONE
     margin = profile.level_margin * shoulder_width
     upper = angle_class(beta, profile)
     if upper is AngleClass.PERPENDICULAR:
@@ -96,16 +110,26 @@ def classify_arm(points: list[Point], side: ArmSide, profile: GestureProfile) ->
         )
     if upper is not AngleClass.STRAIGHT:
         return ArmState.NONE
-    forearm = sub(wrist, elbow)
     elbow_class = angle_class(angle_deg(forearm, sub(shoulder, elbow)), profile)
     if elbow_class is AngleClass.STRAIGHT:
         return ArmState.OUT
     if elbow_class is not AngleClass.PERPENDICULAR:
-        return ArmState.NONE
-    state = {Level.OVER: ArmState.FOREARM_UP, Level.UNDER: ArmState.FOREARM_DOWN}.get(
+        # An upper arm turned toward the camera swings in the image and takes the elbow angle with it.
+        return upright_forearm(forearm, shoulder_width, profile)
+    return {Level.OVER: ArmState.FOREARM_UP, Level.UNDER: ArmState.FOREARM_DOWN}.get(
         level(wrist, elbow, margin), ArmState.NONE
     )
-    hand_out = profile.min_hand_up_out if state is ArmState.FOREARM_UP else profile.min_hand_out
-    if hand_out is not None and outward(wrist, shoulder, neck) < hand_out * shoulder_width:
-        return ArmState.NONE  # a hand on the hip, at the ear, behind the head
-    return state
+
+
+def upright_forearm(forearm: Point, shoulder_width: float, profile: GestureProfile) -> ArmState:
+    """FOREARM_UP (DOWN) for a forearm within profile.upright_forearm_deg of straight up (down) in
+    the image and not itself seen end-on; NONE otherwise, and always with the rule off."""
+    limit = profile.upright_forearm_deg
+    if limit is None or norm(forearm) < profile.min_upper_arm_ratio * shoulder_width:
+        return ArmState.NONE
+    tilt = angle_deg(forearm, IMAGE_UP)
+    if tilt < limit:
+        return ArmState.FOREARM_UP
+    if tilt > 180.0 - limit:
+        return ArmState.FOREARM_DOWN
+    return ArmState.NONE

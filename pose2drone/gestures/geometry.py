@@ -11,6 +11,7 @@ from pose2drone.types import Skeleton
 
 Point = tuple[float, float]
 IMAGE_DOWN: Point = (0.0, 1.0)
+IMAGE_UP: Point = (0.0, -1.0)
 
 
 def trusted_points(skeleton: Skeleton, min_confidence: float) -> list[Point]:
