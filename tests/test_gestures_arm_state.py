@@ -160,6 +160,17 @@ def test_default_reads_an_upright_forearm_where_the_elbow_angle_falls_in_no_clas
     assert state(sk, profile=PAPER) is ArmState.NONE
 
 
+def test_default_reads_a_forearm_hanging_upright_below_a_slanting_upper_arm_as_down():
+    # The upper arm 45° below level (seen from below, turned toward the camera), the forearm
+    # straight down: the elbow angle, 135°, reads Straight, but the arm is no straight arm.
+    down = right_arm(90.0, 45.0, 75.0, 180.0)
+    assert state(down, profile=DEFAULT) is ArmState.FOREARM_DOWN
+    assert state(down, profile=dataclasses.replace(DEFAULT, upright_forearm_deg=None)) is ArmState.OUT
+    assert state(down, profile=PAPER) is ArmState.NONE
+    # A straight arm sagging 40°: out.
+    assert state(right_arm(90.0, 40.0, 75.0, 230.0), profile=DEFAULT) is ArmState.OUT
+
+
 @pytest.mark.parametrize("joint", [Joint.NECK, Joint.R_SHOULDER, Joint.R_ELBOW, Joint.R_WRIST])
 def test_a_missing_joint_gives_none(joint):
     assert state(skeleton(right="forearm_up", unseen=(joint,))) is ArmState.NONE

@@ -112,7 +112,8 @@ def arm_shape(shoulder: Point, elbow: Point, wrist: Point, beta: float, shoulder
         return ArmState.NONE
     elbow_class = angle_class(angle_deg(forearm, sub(shoulder, elbow)), profile)
     if elbow_class is AngleClass.STRAIGHT:
-        return ArmState.OUT
+        down = upright_forearm(forearm, shoulder_width, profile) is ArmState.FOREARM_DOWN
+        return ArmState.FOREARM_DOWN if down else ArmState.OUT
     if elbow_class is not AngleClass.PERPENDICULAR:
         # An upper arm turned toward the camera swings in the image and takes the elbow angle with it.
         return upright_forearm(forearm, shoulder_width, profile)
