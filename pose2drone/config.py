@@ -273,9 +273,9 @@ class GestureProfile(Section):
     # (a single dropped joint then costs no gesture).
     complete_shoulders: bool = False
     # A forearm within this of straight up (down) in the image is forearm_up (_down) where the elbow
-    # angle falls in neither class, and forearm_down where it reads Straight (None = off): an upper
-    # arm turned toward the camera swings up or down in the image, and the elbow angle with it,
-    # while the forearm still shows where it goes.
+    # angle falls in neither class, forearm_down where it reads Straight, and forearm_up where the
+    # upper arm reads hanging (None = off): an upper arm turned toward the camera swings up or
+    # down in the image, and the elbow angle with it, while the forearm still shows where it goes.
     upright_forearm_deg: float | None = setting(None, between(0, 90))
     # An upper arm seen end-on still takes that state from an upright forearm at least this many
     # shoulder widths long (None = off): a bent arm whose upper arm points at the camera.
@@ -321,7 +321,9 @@ class LooseGestureProfile(GestureProfile):
       arm, whose forearm stays within 50° of level (0.888 -> 0.901, Down 0.76 -> 0.84, Forward
       0.84 -> 0.87). Not so for a forearm pointing up there (arm signals, seed 1: 13 -> 16
       events, Up and Ccw), nor for a forearm of 0.6 on an upper arm end-on (13 -> 14; with no
-      minimum a T-pose arm at the camera read as forearm up);
+      minimum a T-pose arm at the camera read as forearm up). An upper arm held level toward a
+      camera above runs down the image and reads hanging: a forearm rising upright from it is
+      forearm up (0.901 -> 0.916, Up 0.87 -> 0.94; a hand at the ear stays inside the shoulder);
     - a gesture is held: within 0.3 s no elbow or wrist moved more than 0.15 body sizes (pose
       noise of 0.5% of the height stays under 0.1; sweeping from one pose to another does not),
       and each was seen 0.3 s ago (a body rising from a bend shows its arms already in a shape);

@@ -171,6 +171,16 @@ def test_default_reads_a_forearm_hanging_upright_below_a_slanting_upper_arm_as_d
     assert state(right_arm(90.0, 40.0, 75.0, 230.0), profile=DEFAULT) is ArmState.OUT
 
 
+def test_default_reads_an_upright_forearm_above_an_upper_arm_read_hanging_as_up():
+    # Up seen from above, the upper arm turned toward the camera: it runs 55° below level in the
+    # image and reads hanging, but the forearm rises straight up from the elbow.
+    up = right_arm(90.0, 55.0, 75.0, 0.0)
+    assert state(up, profile=DEFAULT) is ArmState.FOREARM_UP
+    assert state(up, profile=dataclasses.replace(DEFAULT, upright_forearm_deg=None)) is ArmState.HANGING
+    assert state(up, profile=PAPER) is ArmState.NONE
+    assert state(right_arm(90.0, 55.0, 75.0, 180.0), profile=DEFAULT) is ArmState.HANGING  # the forearm down
+
+
 @pytest.mark.parametrize("joint", [Joint.NECK, Joint.R_SHOULDER, Joint.R_ELBOW, Joint.R_WRIST])
 def test_a_missing_joint_gives_none(joint):
     assert state(skeleton(right="forearm_up", unseen=(joint,))) is ArmState.NONE

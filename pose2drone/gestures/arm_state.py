@@ -105,9 +105,12 @@ def arm_shape(shoulder: Point, elbow: Point, wrist: Point, beta: float, shoulder
     margin = profile.level_margin * shoulder_width
     upper = angle_class(beta, profile)
     if upper is AngleClass.PERPENDICULAR:
-        return {Level.OVER: ArmState.RAISED, Level.UNDER: ArmState.HANGING}.get(
+        state = {Level.OVER: ArmState.RAISED, Level.UNDER: ArmState.HANGING}.get(
             level(elbow, shoulder, margin), ArmState.NONE
         )
+        # An upper arm held level toward a camera above reads hanging; its forearm still rises.
+        up = state is ArmState.HANGING and upright_forearm(forearm, shoulder_width, profile) is ArmState.FOREARM_UP
+        return ArmState.FOREARM_UP if up else state
     if upper is not AngleClass.STRAIGHT:
         return ArmState.NONE
     elbow_class = angle_class(angle_deg(forearm, sub(shoulder, elbow)), profile)
