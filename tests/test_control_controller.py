@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from pose2drone.config import Config
 from pose2drone.flightlog.replay import LoggedVehicle
 from pose2drone.runtime.command_runner import CommandRunner
@@ -29,13 +31,14 @@ class Driver:
         self.outputs = []  # type: ignore[var-annotated]
 
     def run(self, seconds: float, gestures: dict[int, str] | None = None, keys: dict[int, Key] | None = None,
-            telemetry: Telemetry = FLYING, reading: str | None = None) -> None:
-        """reading: what every frame's arms form meanwhile (the gestures dict holds the events)."""
+            telemetry: Telemetry = FLYING, reading: str | None = None, frames: bool = True) -> None:
+        """reading: what every frame's arms form meanwhile (the gestures dict holds the events);
+        frames=False: the camera delivers nothing meanwhile."""
         for _ in range(int(round(seconds / DT))):
             t = self.k * DT
             name = (gestures or {}).get(self.k)
             obs = Observation(t, 0.0, 0.0, 200.0, GestureEvent(name, t) if name else None,
-                              name or reading) if self.k % 2 == 0 else None
+                              name or reading) if frames and self.k % 2 == 0 else None
             key = (keys or {}).get(self.k)
             self.outputs.append(self.loop.decide(t, obs, [key] if key else [], telemetry))
             self.k += 1
@@ -43,6 +46,10 @@ class Driver:
     @property
     def started(self) -> list[str]:
         return [o.started for o in self.outputs if o.started]
+
+    @property
+    def climbed_m(self) -> float:
+        return sum(o.setpoint.up for o in self.outputs) * DT
 
 
 def test_a_gesture_starts_its_maneuver_and_a_held_gesture_counts_once() -> None:
@@ -52,6 +59,23 @@ def test_a_gesture_starts_its_maneuver_and_a_held_gesture_counts_once() -> None:
     loop.run(4.0, gestures=held)
     assert loop.started == ["Up"]
     assert max(o.setpoint.up for o in loop.outputs) > 0.2
+
+
+def test_a_hover_on_stale_perception_pauses_a_maneuver_and_it_still_flies_its_whole_amount() -> None:
+    """A camera that stalls mid-climb (a loaded machine): the supervisor hovers, and the profile
+    waits for it rather than running on unflown."""
+    steady, stalled = Driver(Mode.GESTURE), Driver(Mode.GESTURE)
+    for loop in (steady, stalled):
+        loop.run(1.0)
+        loop.run(0.5, gestures={30: "Up"})  # the 1.4 s climb is under way
+    steady.run(6.0)
+    stalled.run(1.0, frames=False)
+    hovered = [o for o in stalled.outputs if o.action is Action.HOVER]
+    stalled.run(5.0)
+    assert len(hovered) > 15 and all(o.setpoint.is_zero for o in hovered)
+    assert stalled.started == steady.started == ["Up"]
+    assert steady.climbed_m == pytest.approx(Config().maneuvers.move_cm / 100.0, rel=0.02)
+    assert stalled.climbed_m == pytest.approx(steady.climbed_m, rel=0.02)
 
 
 def test_a_gesture_held_on_counts_once_however_far_apart_a_slow_camera_spaces_its_events() -> None:

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from pose2drone.config import CameraProfile, Config
 from pose2drone.control.follow import FaceFollower
@@ -45,6 +45,11 @@ class Controller:
         self.user_speed = UserSpeedEstimator(config.follow.feed_forward)
         self.smoother = SetpointSmoother(config.smoother)
         self.maneuver: Maneuver | None = None
+        # The maneuver's own clock: from the gesture's capture time it runs only across ticks whose
+        # setpoint the supervisor let out, so a hover (stale perception) pauses the profile instead
+        # of eating into its amount.
+        self._maneuver_t = 0.0
+        self._last_flown = True
         self._cooldown_until = -math.inf
         self._last_gesture: tuple[str, float] | None = None
         self._t: float | None = None
@@ -73,9 +78,11 @@ class Controller:
                       started, self.maneuver.name if self.maneuver else None, self._perception_t,
                       self._user_t if self._user_t is not None else self._engaged_t)
 
-    def flown(self, setpoint: Setpoint) -> None:
+    def flown(self, setpoint: Setpoint, held: bool = False) -> None:
         """What the supervisor let out this step: the follower and the user's speed estimate
-        account for the drone's own motion with it, not with what was asked."""
+        account for the drone's own motion with it, not with what was asked. held: it hovered
+        instead (the maneuver in progress waits)."""
+        self._last_flown = not held
         self.follower.note_own_yaw(setpoint.yaw_rate_dps, self._dt)
         self.user_speed.note_own_forward(setpoint.forward, setpoint.t)
 
@@ -136,6 +143,7 @@ class Controller:
         self.maneuver = self.planner.plan(name, t, distance_cm / 100.0, taught_action)
         if self.maneuver is None:
             return None, None
+        self._maneuver_t, self._last_flown = t, True
         self.follower.reset()
         return name, None
 
@@ -148,8 +156,10 @@ class Controller:
     def _raw_setpoint(self, t: float, dt: float) -> Setpoint:
         maneuver = self.maneuver
         if maneuver is not None:
-            if not maneuver.done(t):
-                planned = maneuver.setpoint(t)
+            if self._last_flown:  # its first tick catches up from the gesture's capture time
+                self._maneuver_t = t if self._maneuver_t <= maneuver.start_t else self._maneuver_t + dt
+            if not maneuver.done(self._maneuver_t):
+                planned = replace(maneuver.setpoint(self._maneuver_t), t=t)
                 if not maneuver.keeps_distance:
                     return planned
                 held = self._follow(t, dt)

@@ -111,7 +111,7 @@ class Loop:
         decision = self.supervisor.decide(intent.setpoint, replace(situation, phase=commander.phase))
         if decision.land is not None:  # the supervisor already hovers for it
             rulings.append(commander.request(decision.land, t))
-        self.controller.flown(decision.setpoint)
+        self.controller.flown(decision.setpoint, held=decision.action is not Action.FLY)
         sent = next((r.send for r in reversed(rulings) if r.send is not None), None)
         refused = next((r.text for r in rulings if r.verdict is Verdict.REFUSE), None)
         return ControlOutput(decision.setpoint, intent.setpoint, intent.mode, decision.action, decision.reason,
