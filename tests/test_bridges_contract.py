@@ -163,11 +163,11 @@ def test_land_brings_it_down_and_stops_streaming(flying: Harness) -> None:
 
 def test_emergency_reaches_the_wire_at_once_and_stops_the_motors(flying: Harness) -> None:
     flying.backend.send(Setpoint(up=0.2))
-    t0 = time.monotonic()
+    assert not flying.emergency_times()  # so the one seen next is this call's (no clock compared)
     flying.backend.emergency()
     returned = time.monotonic()
     assert flying.wait_for(lambda: bool(flying.emergency_times()), 1.0)
-    assert t0 <= flying.emergency_times()[0] <= returned  # on the wire within the call, not left to a thread
+    assert flying.emergency_times()[0] <= returned  # on the wire within the call, not left to a thread
     assert flying.wait_for(lambda: not flying.motors_on(), 1.0)
     time.sleep(0.1)  # a motion setpoint would have gone by now
     # Both bridges stop their stream before the emergency leaves: nothing of it follows.
