@@ -2,13 +2,13 @@
 # Runs the vehicle-link tests N times in a row with a busy-loop process on every core, and counts
 # the runs that failed: a test that fails one run in twenty under load is a defect.
 #   bench/flake.sh [--runs N] [--json] [-k EXPRESSION] [PYTEST ARGS...]
-# Default: 20 runs of -k "tello or mavlink or bridge or contract or fault". --json prints
+# Default: 20 runs of -k "tello or mavlink or bridge or contract or fault or commander". --json prints
 # {"runs": N, "failed_runs": F} (and the failed runs' last lines go to stderr). Exit 0 only if none failed.
 set -u
 cd "$(dirname "$0")/.."
 runs=20
 json=0
-expr="tello or mavlink or bridge or contract or fault"
+expr="tello or mavlink or bridge or contract or fault or commander"
 extra=()
 while [ $# -gt 0 ]; do
     case "$1" in
