@@ -264,11 +264,14 @@ class GestureProfile(Section):
     # The same for a forearm up: a hand at the ear or behind the head rests inside the shoulder,
     # a forearm held up and leaning in does not (None = off).
     min_hand_up_out: float | None = setting(None, NOT_NEGATIVE)
-    # A gesture is held: within the last hold_window_s no elbow or wrist may travel further than
-    # this many body sizes (~ shoulder widths): an arm sweeping through a gesture's shape on its
-    # way elsewhere is not one (None = off).
-    max_hold_motion: float | None = setting(None, POSITIVE)
-    hold_window_s: float = setting(0.3, POSITIVE)
+    # A gesture is held: over the last hold_window_s no elbow or wrist may move faster than this
+    # many body sizes (~ shoulder widths) per second against the shoulders: the box its path
+    # stays in, each position averaged over hold_smoothing_s against pose noise, spans at most
+    # this times hold_window_s. An arm waving or sweeping through a gesture's shape is not one
+    # (None = off).
+    max_hold_speed: float | None = setting(None, POSITIVE)
+    hold_window_s: float = setting(0.65, POSITIVE)
+    hold_smoothing_s: float = setting(0.2, POSITIVE)
     # The neck is the shoulders' midpoint: with one of the three unseen, take it from the other two
     # (a single dropped joint then costs no gesture).
     complete_shoulders: bool = False
@@ -324,9 +327,15 @@ class LooseGestureProfile(GestureProfile):
       minimum a T-pose arm at the camera read as forearm up). An upper arm held level toward a
       camera above runs down the image and reads hanging: a forearm rising upright from it is
       forearm up (0.901 -> 0.916, Up 0.87 -> 0.94; a hand at the ear stays inside the shoulder);
-    - a gesture is held: within 0.3 s no elbow or wrist moved more than 0.15 body sizes (pose
-      noise of 0.5% of the height stays under 0.1; sweeping from one pose to another does not),
-      and each was seen 0.3 s ago (a body rising from a bend shows its arms already in a shape);
+    - a gesture is held: over 0.65 s no elbow or wrist moved faster than 0.15 body sizes a
+      second, measured from the shoulders (a drone yawing or climbing moves the whole person in
+      the image) and averaged over 0.2 s, so the box the path stays in spans at most ~0.1.
+      Comparing only the ends of 0.3 s let arm signals through at their turnarounds (19 / 13 / 6
+      events in 10 min, seeds 0-2; none now; 0.5 s in image coordinates let one through). Pose
+      noise of 0.5% of the height fails 1% of held frames, 1% noise a quarter of them. In the demo a
+      gesture fires about 1 s after the arms are in place. Each elbow and wrist was seen 0.65 s
+      ago (a body rising from a bend shows its arms already in a shape), and the user was
+      watched that long;
     - one dropped point of the shoulder line (neck, shoulders) is put back from the other two:
       with a 0.2% drop rate per joint the seven a gesture needs lose ~1.4% of frames otherwise;
     - an Ambiguous view is read as Side where the shoulders lie within 0.4 nose-to-neck lengths
@@ -347,7 +356,7 @@ class LooseGestureProfile(GestureProfile):
     min_side_arm_ratio: float = setting(2.0, NOT_NEGATIVE)
     min_hand_out: float | None = setting(0.35, NOT_NEGATIVE)
     min_hand_up_out: float | None = setting(0.1, NOT_NEGATIVE)
-    max_hold_motion: float | None = setting(0.15, POSITIVE)
+    max_hold_speed: float | None = setting(0.15, POSITIVE)
     complete_shoulders: bool = True
     side_max_shoulder_dx: float | None = setting(0.4, NOT_NEGATIVE)
     upright_forearm_deg: float | None = setting(30.0, between(0, 90))

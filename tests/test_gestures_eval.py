@@ -47,7 +47,8 @@ def test_count_events_counts_each_event():
 
     up = skeleton(right="forearm_up", left="forearm_up")
     stream = [(k / 30, up) for k in range(60)]
-    assert count_events(stream, GestureRecognizer(), ViewEstimator(ViewConfig())) == {"Up": 4}
+    paper = GestureRecognizer(GestureConfig(profile="paper"))  # no hold window to watch first
+    assert count_events(stream, paper, ViewEstimator(ViewConfig())) == {"Up": 4}
 
 
 def test_the_command_prints_one_json_object_with_the_issues_keys(tmp_path, capsys):

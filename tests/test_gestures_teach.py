@@ -126,9 +126,9 @@ def test_the_hud_sees_a_taught_gesture_forming_k_of_n(taught: TaughtGesture, ses
     posture = gesture_posture(SALUTE, rng)
     placement, camera = place_facing(session.body, 0.0, rng)
     person = pose_person(session.body, posture, placement)
-    records = [camera_step.capture(person, camera, k / 15.0, Telemetry(), 200.0) for k in range(12)]
+    records = [camera_step.capture(person, camera, k / 15.0, Telemetry(), 200.0) for k in range(20)]  # the hold window first
     counts = [r.forming.count for r in records if r.forming is not None and r.forming.name == SALUTE.name]
-    assert counts[:3] == [1, 2, 3] and records[0].forming.needed == CONFIG.gestures.stable_frames
+    assert counts[:3] == [1, 2, 3] and next(r.forming for r in records if r.forming).needed == CONFIG.gestures.stable_frames
     assert [r.gesture for r in records].count(SALUTE.name) == 1  # then the refractory time
 
 

@@ -62,7 +62,7 @@ def test_other_n(n):
 
 
 def test_recognizer_on_the_paper_protocol():
-    r = GestureRecognizer()
+    r = GestureRecognizer(GestureConfig(profile="paper"))  # the default's hold check first watches a window
     events = [(k, e.name) for k in range(60) if (e := r.update(user(UP), View.FRONT, k / 30)) is not None]
     assert events == [(2, "Up"), (21, "Up"), (40, "Up"), (59, "Up")]
 
@@ -79,12 +79,18 @@ def test_recognizer_alternating_and_progress():
 
 
 def test_no_user_or_bad_skeleton_breaks_the_run_without_raising():
-    r = GestureRecognizer()
+    r = GestureRecognizer(GestureConfig(profile="paper"))
     nan = Skeleton(xy=np.full((18, 2), np.nan), confidence=np.zeros(18))
     inputs = [user(UP), user(UP), None, user(UP), user(nan), user(UP), user(UP)]
     events = [r.update(u, View.FRONT, k / 30) for k, u in enumerate(inputs)]
     assert events == [None] * 7
     assert r.progress == Progress("Up", 2, 3)
+
+
+def settle_frames() -> int:
+    """Frames at 30 FPS until arms that stopped moving are held: smoothed, then a whole window."""
+    profile = GestureConfig().default
+    return round((profile.hold_smoothing_s + profile.hold_window_s) * 30)
 
 
 def test_default_profile_waits_for_a_held_pose():
@@ -95,12 +101,11 @@ def test_default_profile_waits_for_a_held_pose():
         xy = UP.xy.copy()
         xy[[4, 7], 1] += 60.0 * np.sin(k)
         frames.append(Skeleton(xy=xy, confidence=UP.confidence))
-    frames += [UP] * 20
+    frames += [UP] * 40
     fired = [k for k, sk in enumerate(frames) if r.update(user(sk), View.FRONT, k / 30) is not None]
     paper = GestureRecognizer(GestureConfig(profile="paper"))
     fired_paper = [k for k, sk in enumerate(frames) if paper.update(user(sk), View.FRONT, k / 30) is not None]
-    window = round(GestureConfig().default.hold_window_s * 30)
-    assert fired and 12 + 2 <= fired[0] <= 12 + window + 3  # once held for the window, then N frames
+    assert fired and 12 + 2 <= fired[0] <= 12 + settle_frames() + 3  # once held for the window, then N frames
     assert fired_paper and fired_paper[0] < 12
 
 
@@ -118,8 +123,8 @@ def test_default_profile_waits_until_arms_that_came_into_view_were_seen_still():
 
 def test_default_profile_switching_gestures_waits_for_the_hold_window():
     r = GestureRecognizer(GestureConfig())
-    frames = [UP] * 3 + [CHEESE] * 20
+    frames = [UP] * 30 + [CHEESE] * 40
     fired = [(k, e.name) for k, sk in enumerate(frames) if (e := r.update(user(sk), View.FRONT, k / 30)) is not None]
     window = round(GestureConfig().default.hold_window_s * 30)
-    assert fired[0] == (2, "Up")
-    assert fired[1][1] == "Cheese" and 3 + 2 < fired[1][0] <= 3 + window + 3
+    assert fired[0] == (window + 2, "Up")  # watched for a whole window, then N frames
+    assert fired[1][1] == "Cheese" and 30 + 2 < fired[1][0] <= 30 + settle_frames() + 3

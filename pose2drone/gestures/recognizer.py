@@ -26,7 +26,7 @@ class GestureRecognizer:
         self.classifier = frame_classifier(config, self.table)
         self.taught = tuple(g for g in taught if g.name not in self.table.names)
         self._min_confidence = config.joint_min_confidence
-        self.hold = HoldCheck(profile.hold_window_s, profile.max_hold_motion)
+        self.hold = HoldCheck(profile.hold_window_s, profile.hold_smoothing_s, profile.max_hold_speed)
         self.temporal = TemporalFilter(config)
         self._frames_seen = 0
         self.current: str | None = None  # this frame's reading (N = 1), for the HUD
