@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import re
+import time
 from pathlib import Path
 
 import pytest
@@ -28,6 +29,7 @@ def main(argv: list[str]) -> int:
 def test_the_command_is_registered() -> None:
     assert "pose2drone.commands.sitl_check" in cli.COMMAND_MODULES
 
+HANG_GUARD_S = 30.0  # stops a hang; paces nothing
 FAST = ["--speed", "4.0", "--json"]  # 0.25 s legs: the fake flies what it is told at once
 
 
@@ -38,7 +40,9 @@ def config_file(tmp_path: Path) -> str:
     return str(path)
 
 
-def sitl_check(tmp_path: Path, autopilot: Autopilot, capsys: pytest.CaptureFixture[str], fake_setup=None):  # type: ignore[no-untyped-def]
+def sitl_check(tmp_path: Path, autopilot: Autopilot, capsys: pytest.CaptureFixture[str], fake_setup=None,  # type: ignore[no-untyped-def]
+               settled=None):
+    """settled(fake): what the vehicle must come to after the check, waited for before it stops."""
     with FakeVehicle(autopilot.value) as fake:
         port = free_udp_port()
         fake.add_peer((LOOPBACK, port))
@@ -46,13 +50,18 @@ def sitl_check(tmp_path: Path, autopilot: Autopilot, capsys: pytest.CaptureFixtu
             fake_setup(fake)
         code = main(["--config", config_file(tmp_path), "sitl-check", "--backend", autopilot.value,
                      "--connect", f"udpin:{LOOPBACK}:{port}", *FAST])  # fmt: skip
+        deadline = time.monotonic() + HANG_GUARD_S
+        while settled is not None and not settled(fake) and time.monotonic() < deadline:
+            time.sleep(0.01)
         report = json.loads(capsys.readouterr().out)
         return code, report, fake
 
 
 @pytest.mark.parametrize("autopilot", list(Autopilot))
 def test_a_full_smoke_flight_passes_every_step(tmp_path: Path, autopilot: Autopilot, capsys) -> None:  # type: ignore[no-untyped-def]
-    code, report, fake = sitl_check(tmp_path, autopilot, capsys)
+    # The check's land is done at the autopilot's on-the-ground report (under 5 cm on the fake);
+    # the disarm follows it, as PX4's and ArduPilot's auto-disarm after landing do.
+    code, report, fake = sitl_check(tmp_path, autopilot, capsys, settled=lambda f: not f.armed)
     assert code == 0 and report["passed"]
     assert [s["status"] for s in report["steps"]] == ["PASS"] * 7
     # The bridge's take-off returns once the vehicle is in the air at 90% of the 1.5 m asked for;
