@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import warnings
 from collections import deque
 
 import numpy as np
@@ -53,12 +52,13 @@ class HoldCheck:
         if skeleton is None:
             self.reset()
             return False
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)  # no shoulder line seen: NaN
-            shoulders = np.nanmean(skeleton.xy[list(SHOULDER_LINE)], axis=0)
+        line = skeleton.xy[list(SHOULDER_LINE)]
+        seen_line = ~np.isnan(line[:, 0])
+        # No shoulder line seen: NaN (without nanmean's warning, whose filter is process-wide).
+        shoulders = line[seen_line].mean(axis=0) if seen_line.any() else np.full(2, np.nan)
         arms = skeleton.xy[list(ARM_ENDS)] - shoulders  # NaN where unseen
         self._raw.append((t, arms))
-        while self._raw[0][0] <= t - self.smoothing_s + TIME_EPSILON_S:
+        while len(self._raw) > 1 and self._raw[0][0] <= t - self.smoothing_s + TIME_EPSILON_S:
             self._raw.popleft()
         raw = np.stack([p for _, p in self._raw])
         with np.errstate(invalid="ignore"):  # a joint unseen throughout: NaN
