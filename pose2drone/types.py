@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -178,6 +178,13 @@ class Observation:
     @property
     def sees_user(self) -> bool:
         return self.offset_x is not None and self.offset_y is not None
+
+    def carrying_gesture_of(self, unread: Observation | None) -> Observation:
+        """This result, taking over the gesture of an older one the control loop never read: a
+        gesture is an event, and a newer frame (one that sees none) must not overwrite it."""
+        if unread is None or unread.gesture is None or self.gesture is not None:
+            return self
+        return replace(self, gesture=unread.gesture)
 
     @classmethod
     def of_user(cls, t: float, head: Box, width: int, height: int, distance_cm: float | None,

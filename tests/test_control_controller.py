@@ -31,13 +31,15 @@ class Driver:
         self.outputs = []  # type: ignore[var-annotated]
 
     def run(self, seconds: float, gestures: dict[int, str] | None = None, keys: dict[int, Key] | None = None,
-            telemetry: Telemetry = FLYING, reading: str | None = None, frames: bool = True) -> None:
+            telemetry: Telemetry = FLYING, reading: str | None = None, frames: bool = True,
+            gesture_age_s: float = 0.0) -> None:
         """reading: what every frame's arms form meanwhile (the gestures dict holds the events);
-        frames=False: the camera delivers nothing meanwhile."""
+        frames=False: the camera delivers nothing meanwhile; gesture_age_s: each event was seen on a
+        frame that much older than the one it comes with (an unread event carried on)."""
         for _ in range(int(round(seconds / DT))):
             t = self.k * DT
             name = (gestures or {}).get(self.k)
-            obs = Observation(t, 0.0, 0.0, 200.0, GestureEvent(name, t) if name else None,
+            obs = Observation(t, 0.0, 0.0, 200.0, GestureEvent(name, t - gesture_age_s) if name else None,
                               name or reading) if frames and self.k % 2 == 0 else None
             key = (keys or {}).get(self.k)
             self.outputs.append(self.loop.decide(t, obs, [key] if key else [], telemetry))
@@ -76,6 +78,16 @@ def test_a_hover_on_stale_perception_pauses_a_maneuver_and_it_still_flies_its_wh
     assert stalled.started == steady.started == ["Up"]
     assert steady.climbed_m == pytest.approx(Config().maneuvers.move_cm / 100.0, rel=0.02)
     assert stalled.climbed_m == pytest.approx(steady.climbed_m, rel=0.02)
+
+
+def test_a_gesture_carried_on_to_a_newer_frame_counts_unless_it_was_seen_too_long_ago() -> None:
+    timeout_s = Config().safety.perception_timeout_s
+    recent, stale = Driver(Mode.GESTURE), Driver(Mode.GESTURE)
+    for loop, age_s in ((recent, 2 * DT), (stale, timeout_s + DT)):
+        loop.run(1.0)
+        loop.run(2.0, gestures={30: "Up"}, gesture_age_s=age_s)
+    assert recent.started == ["Up"] and stale.started == []
+    assert stale.climbed_m == 0.0
 
 
 def test_a_gesture_held_on_counts_once_however_far_apart_a_slow_camera_spaces_its_events() -> None:

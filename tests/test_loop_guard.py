@@ -125,15 +125,17 @@ class HandCamera(FrameSource):
 class GatedFlight:
     """The app on the sim vehicle, headless, its control loop on a fake clock the test steps."""
 
-    def __init__(self, tmp_path: Path, config: Config, vehicle: type[WallClockSim] = WallClockSim) -> None:
+    def __init__(self, tmp_path: Path, config: Config, vehicle: type[WallClockSim] = WallClockSim,
+                 mode: Mode = Mode.MANUAL) -> None:
         self.clock = FakeClock()
         self.gate = TickGate(self.clock)
         self.camera = HandCamera(self.clock)
         self.sim = vehicle(config, clock=self.clock.now)
         self.vehicle = SpyBackend(self.sim)
-        options = FlightOptions(backend="sim", source="hand", out_dir=tmp_path, mode=Mode.MANUAL, hud=False)
+        self.person = ScriptedPerson()
+        options = FlightOptions(backend="sim", source="hand", out_dir=tmp_path, mode=mode, hud=False)
         self.flight = Flight(config, options, backend=self.vehicle, source=self.camera,  # type: ignore[arg-type]
-                             process=ScriptedPerson(), clock=self.clock.now, sleep=self.gate.sleep)
+                             process=self.person, clock=self.clock.now, sleep=self.gate.sleep)
         self._results: list[FlightResult] = []
         self._thread = threading.Thread(target=lambda: self._results.append(self.flight.run()), daemon=True)
         self._thread.start()
@@ -146,6 +148,24 @@ class GatedFlight:
     def show_a_frame(self) -> None:
         self.camera.push()
         assert wait_until(lambda: self.flight.worker.newest() is not None, WAIT_S), "no frame was perceived"
+
+    def perceive(self, gesture: str | None = None) -> None:
+        """One frame through perception, `gesture` recognised on it; the control loop reads nothing."""
+        self.person.gesture = gesture
+        done = self.flight.worker.frames + 1
+        self.camera.push()
+        assert wait_until(lambda: self.flight.worker.frames >= done, WAIT_S), "the frame was not perceived"
+
+    def climb(self) -> None:
+        """Takes off and ticks through the simulated climb on the fake clock, a fresh frame each tick."""
+        self.show_a_frame()
+        self.press_and_tick("t")
+        for _ in range(400):
+            if self.flight.loop.commander.phase is Phase.AIR and self.sim.telemetry().in_air:
+                break
+            self.perceive()
+            self.gate.step()
+        assert self.flight.loop.commander.phase is Phase.AIR and self.sim.telemetry().in_air
 
     def finish(self) -> FlightResult:
         assert self.flight.press("esc")
@@ -246,6 +266,25 @@ def test_space_reaches_the_vehicle_without_waiting_for_a_tick_at_1_hz(tmp_path: 
     app.finish()
 
 
+def test_a_gesture_whose_frame_is_overwritten_before_a_tick_reads_it_is_still_flown_once(tmp_path: Path) -> None:
+    # A slow frame (its face check) and a quick one after it: both land between two ticks.
+    app = GatedFlight(tmp_path, Config(), mode=Mode.GESTURE)
+    app.climb()
+    app.perceive("Up")
+    app.perceive(None)
+    newest = app.flight.worker.newest()
+    assert newest is not None and newest[1].gesture is None  # the newer frame, as perceived
+    assert newest[1].observation.gesture is not None and newest[1].observation.gesture.name == "Up"
+    app.gate.step()
+    app.perceive(None)
+    newest = app.flight.worker.newest()
+    assert newest is not None and newest[1].observation.gesture is None  # read once, carried no further
+    app.gate.step()
+    log = read_log(app.finish().log_path)
+    assert [e["text"] for e in log.events if e["kind"] == "maneuver"] == ["Up started"]
+    assert [e["text"] for e in log.events if e["kind"] == "gesture"] == ["recognised Up"]
+
+
 class RefusesToLand(WallClockSim):
     """Denies every land, as a vehicle does (PX4: MAV_RESULT_DENIED; Tello: "error")."""
 
@@ -257,13 +296,7 @@ def test_a_land_the_vehicle_refuses_is_told_on_the_console_the_hud_and_the_log(
         tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
     caplog.set_level(logging.WARNING, "pose2drone")
     app = GatedFlight(tmp_path, Config(), RefusesToLand)
-    app.show_a_frame()
-    app.press_and_tick("t")
-    for _ in range(400):  # the simulated climb, tick by tick on the fake clock
-        if app.flight.loop.commander.phase is Phase.AIR:
-            break
-        app.gate.step()
-    assert app.flight.loop.commander.phase is Phase.AIR
+    app.climb()
     app.press_and_tick("l")
     assert app.flight.runner.wait_idle(WAIT_S)
     app.gate.step()  # the runner's word reaches the commander

@@ -118,9 +118,12 @@ class Controller:
                 self.user_speed.observe(obs.distance_cm, obs.t)  # type: ignore[arg-type]
         if obs.gesture is None and self._last_gesture is not None and obs.reading == self._last_gesture[0]:
             self._last_gesture = (obs.reading, obs.t)  # still held: a slow camera's events come far apart
-        if obs.gesture is None or not self.modes.mode.takes_gestures:
+        gesture = obs.gesture
+        if gesture is None or not self.modes.mode.takes_gestures:
             return None, None
-        return self._gesture(obs.gesture.name, obs.t, in_air, obs.gesture.action)
+        if t - gesture.t > self.config.safety.perception_timeout_s:
+            return None, None  # an unread gesture carried on to a newer frame, but seen too long ago
+        return self._gesture(gesture.name, gesture.t, in_air, gesture.action)
 
     def _gesture(self, name: str, t: float, in_air: bool, taught_action: str | None = None) -> tuple[str | None, str | None]:
         action = self.planner.action(name, taught_action)

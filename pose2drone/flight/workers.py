@@ -4,6 +4,7 @@ that block have theirs in runtime/command_runner.py, shared with the simulator.)
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import threading
 from collections.abc import Callable
@@ -18,9 +19,12 @@ READ_TIMEOUT_S = 0.2
 
 
 class PerceptionWorker(threading.Thread):
-    """Reads the source, runs `process(frame, telemetry)` and keeps only the newest result.
-    `on_result(frame, record)` sees every result (the log, the HUD). A raised exception ends the
-    thread with `failure` set; the control loop sees it and stops the vehicle."""
+    """Reads the source, runs `process(frame, telemetry)` and keeps only the newest result, except
+    that a gesture is an event, not a state: one the control loop has not read yet rides on the
+    results after it until it is read (a slow frame's gesture followed at once by a quick frame
+    would otherwise be overwritten between two ticks and never flown).
+    `on_result(frame, record)` sees every result as perceived (the log, the HUD). A raised
+    exception ends the thread with `failure` set; the control loop sees it and stops the vehicle."""
 
     def __init__(self, source: FrameSource, process: Callable[[Frame, Telemetry | None], FrameRecord],
                  telemetry: Callable[[], Telemetry | None],
@@ -32,12 +36,14 @@ class PerceptionWorker(threading.Thread):
         self._on_result = on_result
         self._lock = threading.Lock()
         self._newest: tuple[Frame, FrameRecord] | None = None
+        self._newest_read = True
         self._stopping = threading.Event()
         self.failure: str | None = None
         self.frames = 0
 
     def newest(self) -> tuple[Frame, FrameRecord] | None:
         with self._lock:
+            self._newest_read = True
             return self._newest
 
     @property
@@ -52,12 +58,20 @@ class PerceptionWorker(threading.Thread):
                     continue
                 record = self._process(frame, self._telemetry())
                 with self._lock:
-                    self._newest = (frame, record)
+                    self._newest = (frame, self._with_unread_gesture(record))
+                    self._newest_read = False
                 self.frames += 1
                 self._on_result(frame, record)
         except Exception as exc:  # noqa: BLE001 - any fault here must stop the vehicle, not the process
             self.failure = f"perception worker crashed: {type(exc).__name__}: {exc}"
             log.exception("perception worker crashed")
+
+    def _with_unread_gesture(self, record: FrameRecord) -> FrameRecord:
+        """The record, carrying the gesture of the one it replaces if the loop never read that one."""
+        if self._newest_read or self._newest is None:
+            return record
+        observation = record.observation.carrying_gesture_of(self._newest[1].observation)
+        return record if observation is record.observation else dataclasses.replace(record, observation=observation)
 
     def stop(self, timeout: float = 2.0) -> None:
         self._stopping.set()
