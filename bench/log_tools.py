@@ -3,7 +3,8 @@
 hovering drone) and `moving` (a synthetic scene of shapes and gradients sliding 3 px a frame):
   flight_log_ms_per_frame: CPU time of writing one perceived frame with its camera image (H.264,
       the default [app] log_video), its annotations and its record (every thread: the images
-      are encoded on the log's own); the larger of the two scenes, and each;
+      are encoded on the log's own), OpenCV's pool sized as a flight sizes it ([app]
+      opencv_threads); the larger of the two scenes, and each;
   log_mb_per_min: the log's size per minute of flight, the larger of the two scenes, and each;
       log_mb_per_min_jpeg_photos: the photos scene with [app] log_video = "jpeg", to compare;
   summary_s, summary_peak_rss_mb: `pose2drone log summary --json` (its own process) on a
@@ -42,6 +43,7 @@ _BENCH = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _BENCH]
 sys.path.insert(0, str(_BENCH.parent))
 
+from pose2drone.flight.opencv_threads import share_the_cores  # noqa: E402
 from pose2drone.flightlog.h264 import H264Encoder  # noqa: E402
 from pose2drone.flightlog.writer import FlightLog  # noqa: E402
 from pose2drone.runtime.loop import ControlOutput  # noqa: E402
@@ -168,6 +170,7 @@ def main() -> None:
         size_mb = path.stat().st_size / 1e6
         path.unlink()
         scenes = {"photos": photo_scene(), "moving": moving_scene()}
+        share_the_cores(Config().app)  # as a flight runs its log
         costs = {name: writing_costs(folder, scene, Config()) for name, scene in scenes.items()}
         _, jpeg_mb_per_min, _ = writing_costs(folder, scenes["photos"], jpeg, frames=90)
     out = {

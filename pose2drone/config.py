@@ -632,6 +632,10 @@ class AppConfig(Section):
 
     # Faster than the camera, so a fresh perception result waits at most 20 ms for its tick.
     control_hz: float = setting(50.0, POSITIVE)
+    # OpenCV's worker threads, for the whole process (0: OpenCV's default, one per core). The
+    # flight's own threads (perception, control, the log's encoder) already share the cores, and
+    # OpenCV's pool spins while it waits for work: 1.3 ms of CPU per logged frame on two cores.
+    opencv_threads: int = setting(1, NOT_NEGATIVE)
     # Loopback by default: the HUD is a control surface. Another address needs --hud-host and a token.
     hud_host: str = "127.0.0.1"
     hud_port: int = setting(8765, PORT_OR_ANY)

@@ -51,6 +51,7 @@ from pose2drone.flight.keys import KeyInbox
 from pose2drone.flight.live_server import LiveServer
 from pose2drone.runtime.loop import ControlOutput, Loop
 from pose2drone.flight.paced_source import PacedSource
+from pose2drone.flight.opencv_threads import share_the_cores
 from pose2drone.runtime.perception_pipeline import PerceptionPipeline
 from pose2drone.flight.photos import save_photo
 from pose2drone.runtime.records import Event, FrameRecord, TickRecord
@@ -273,6 +274,7 @@ class Flight:
                             tuple(self._latencies))
 
     def _start(self) -> None:
+        share_the_cores(self.config.app)
         self.warnings.attach()
         self.runner.start()
         if self.server is not None:
