@@ -36,7 +36,11 @@ def test_the_rc_stream_survives_30_percent_loss(tmp_path, record_property):
 
         assert result.code == 0 and "duration" in result.reason  # no link fault in all that loss
         takeoff_t = spy.named("takeoff")[0][0]
-        rc_times = np.array([t for t, data in rc_after(harness, takeoff_t) if data != b"rc 0 0 0 0"])
+        rc = rc_after(harness, takeoff_t)
+        moving = [t for t, data in rc if data != b"rc 0 0 0 0"]
+        # The stream while it flew, its hovers included: a loaded machine's stale frame makes the
+        # supervisor hover (rc 0 0 0 0), and the stream must carry that through the loss as well.
+        rc_times = np.array([t for t, _ in rc if moving[0] <= t <= moving[-1]])
         assert len(rc_times) >= 0.5 * harness.rate_hz * 2.0  # most of 20 Hz got through
         worst_gap = float(np.diff(rc_times).max())
         record_property("worst_rc_gap_s", round(worst_gap, 3))
