@@ -287,6 +287,24 @@ class GestureProfile(Section):
     # lengths of each other across the image (None = the view rule alone): seen from above or
     # below, a profile's near and far shoulder separate up and down the image, not across it.
     side_max_shoulder_dx: float | None = setting(None, NOT_NEGATIVE)
+    # With a depth per joint (BlazePose's), an arm the 2D rules read none, hanging or out is read
+    # again in 3D against the body's axes (gestures/arm_depth.py; off: the 2D rules alone, as
+    # without depth): an upper arm within depth_level_deg of level is level, above it raised,
+    # below hanging; a level one turned more than depth_max_turn_deg from the shoulder line
+    # toward (or away from) the camera points at it and is no state;
+    depth_arms: bool = False
+    depth_level_deg: float = setting(45.0, between(0, 90))
+    depth_max_turn_deg: float = setting(80.0, between(0, 180))
+    # a level upper arm's forearm is up, on along the upper arm (out) or down, whichever it is
+    # nearest, if within depth_forearm_deg of it;
+    depth_forearm_deg: float = setting(60.0, between(0, 180))
+    # a side gesture's arm straight and square to the torso in 3D (within depth_side_torso_deg:
+    # the image's perspective no longer widens it) points ahead, more than depth_ahead_deg from
+    # the shoulder line (a T-pose's arm is square to the torso too); and the pose step's depth
+    # error on a limb (two joints' depths) is depth_sigma torso lengths.
+    depth_side_torso_deg: tuple[float, ...] = setting((60.0, 120.0), ANGLES)
+    depth_ahead_deg: float = setting(20.0, between(0, 90))
+    depth_sigma: float = setting(0.2, POSITIVE)
 
 
 @dataclass(frozen=True)
@@ -344,7 +362,14 @@ class LooseGestureProfile(GestureProfile):
       rule finds them too far apart for Side, and one ear only: Ambiguous (synthetic
       foreshortened, seed 0: Side-Right 0.35 -> 0.87, Side-Left 0.32 -> 0.87; standard 0.95 ->
       0.98 and 0.97 -> 1.0; no-gesture false triggers 0.27% -> 0.40%, arm signals' events
-      unchanged).
+      unchanged);
+    - with BlazePose's depth per joint, an arm these rules read none or hanging is read again in
+      3D against the body's own axes (gestures/arm_depth.py), each limb's depth fused with its
+      length from the torso's; a side arm may be square to the torso in 3D where the image's angle
+      fails. Depth adds states, never takes one away, and rereads no other state: on the
+      development photos its z reads arms held out as bent or hanging (synthetic foreshortened,
+      seed 0, depth stretched 1-3 times with ~7 cm noise: mean 0.916 -> 0.968; OpenPose skeletons,
+      without depth, read as before).
     """
 
     straight_deg: tuple[float, ...] = setting((130.0, 230.0), ANGLES)
@@ -361,6 +386,7 @@ class LooseGestureProfile(GestureProfile):
     side_max_shoulder_dx: float | None = setting(0.4, NOT_NEGATIVE)
     upright_forearm_deg: float | None = setting(30.0, between(0, 90))
     end_on_min_forearm: float | None = setting(0.75, NOT_NEGATIVE)
+    depth_arms: bool = True
 
 
 @dataclass(frozen=True)

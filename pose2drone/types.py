@@ -52,11 +52,14 @@ class Frame:
 
 @dataclass(frozen=True, eq=False)
 class Skeleton:
-    """18 joints in pixels (NaN where unseen) with a confidence each (0 where unseen)."""
+    """18 joints in pixels (NaN where unseen) with a confidence each (0 where unseen), and where
+    the pose step estimates it (BlazePose) each joint's depth: pixels on x's scale, from the hips'
+    midpoint, smaller nearer the camera (NaN where unseen; None where not estimated: OpenPose)."""
 
     xy: np.ndarray  # (18, 2) float64
     confidence: np.ndarray  # (18,) float64
     track_id: int = -1
+    depth: np.ndarray | None = None  # (18,) float64
 
     def __post_init__(self) -> None:
         xy = np.asarray(self.xy, dtype=np.float64).reshape(NUM_JOINTS, 2)
@@ -70,6 +73,11 @@ class Skeleton:
         conf.setflags(write=False)
         object.__setattr__(self, "xy", xy)
         object.__setattr__(self, "confidence", conf)
+        if self.depth is not None:
+            depth = np.asarray(self.depth, dtype=np.float64).reshape(NUM_JOINTS).copy()
+            depth[unseen] = np.nan
+            depth.setflags(write=False)
+            object.__setattr__(self, "depth", depth)
 
     def seen(self, joint: int, min_confidence: float = 0.0) -> bool:
         return bool(self.confidence[joint] > min_confidence)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import read_image
+from conftest import DATA, read_image
 from pose2drone.perception.blazepose.anchors import ssd_anchor_centers
 from pose2drone.perception.blazepose.coco18 import to_skeleton
 from pose2drone.perception.blazepose.detector import weighted_nms
@@ -17,7 +17,7 @@ from pose2drone.perception.blazepose.litert import TfliteModel
 from pose2drone.perception.blazepose.regions import detection_tiles
 from pose2drone.perception.blazepose.roi import Roi
 from pose2drone.perception.models import POSE_LANDMARKS, load_model_bytes
-from pose2drone.types import Joint
+from pose2drone.types import Frame, Joint
 
 
 def test_anchor_grid_matches_the_detector_output():
@@ -89,7 +89,7 @@ def test_pruned_landmark_graph_gives_identical_outputs():
 
 def _landmarks(visibility: float = 0.99) -> Landmarks:
     xy = np.stack([np.linspace(10, 50, 39), np.linspace(20, 60, 39)], axis=1)
-    return Landmarks(xy=xy, visibility=np.full(39, visibility), presence=np.full(39, 0.99), pose_score=1.0)
+    return Landmarks(xy=xy, depth=np.linspace(-30, 30, 39), visibility=np.full(39, visibility), presence=np.full(39, 0.99), pose_score=1.0)
 
 
 def test_coco18_mapping_takes_sides_and_neck_right():
@@ -108,3 +108,23 @@ def test_low_visibility_and_off_frame_points_are_unseen():
     small_frame = to_skeleton(_landmarks(), (30, 30, 3), min_visibility=0.3, track_id=0)
     assert not small_frame.seen(Joint.L_ANKLE)  # lies at (~47, ~57), outside a 30×30 frame
     assert small_frame.seen(Joint.NOSE)
+
+
+def test_coco18_carries_each_joints_depth_and_the_neck_is_the_shoulders_midpoint():
+    landmarks = _landmarks()
+    skeleton = to_skeleton(landmarks, (100, 100, 3), min_visibility=0.3, track_id=0)
+    assert skeleton.depth[Joint.R_WRIST] == pytest.approx(landmarks.depth[16])
+    assert skeleton.depth[Joint.L_HIP] == pytest.approx(landmarks.depth[23])
+    assert skeleton.depth[Joint.NECK] == pytest.approx((landmarks.depth[11] + landmarks.depth[12]) / 2)
+    unseen = to_skeleton(_landmarks(visibility=0.1), (100, 100, 3), min_visibility=0.3, track_id=0)
+    assert np.isnan(unseen.depth).all()
+
+
+@pytest.mark.parametrize("photo", sorted((DATA / "gestures" / "further").glob("*.jpg")), ids=lambda p: p.name[:8])
+def test_an_arm_reaching_toward_the_camera_is_nearer_in_blazeposes_depth(photo, pose_estimator_factory):
+    # "further": the person's right arm stretched toward the camera, the left hanging.
+    skeleton = max(pose_estimator_factory().estimate(Frame(read_image(str(photo.relative_to(DATA))), 0.0, 0)),
+                   key=lambda s: s.confidence.sum())
+    width = np.linalg.norm(skeleton.xy[Joint.R_SHOULDER] - skeleton.xy[Joint.L_SHOULDER])
+    nearer = (skeleton.depth[[Joint.R_SHOULDER, Joint.L_SHOULDER]] - skeleton.depth[[Joint.R_WRIST, Joint.L_WRIST]]) / width
+    assert nearer[0] > 2.0 and abs(nearer[1]) < 0.5

@@ -1,5 +1,7 @@
 """What the simulated pose estimator reports: visibility by heading, noise scaled to size, drops."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -66,3 +68,26 @@ def test_joints_drop_at_the_given_rate():
     noise = ObservationNoise(joint_noise=0.0, drop_probability=0.1)
     lost = np.mean([(~seen_from(0.0, noise=noise, seed=s).confidence.astype(bool)).mean() for s in range(200)])
     assert lost == pytest.approx(0.1, abs=0.02)
+
+
+def test_depth_is_blazepose_like_relative_to_the_hips_and_smaller_nearer():
+    reaching = Posture(right_arm=ArmPose(90.0, 90.0, 0.0, 0.0, 1.0, 0.0))  # the right arm straight ahead
+    exact = ObservationNoise(joint_noise=0.0, drop_probability=0.0, depth_noise=0.0, depth_scale=(1.0, 1.0))
+    sk = seen_from(0.0, reaching, noise=exact)
+    hips = (sk.depth[Joint.R_HIP] + sk.depth[Joint.L_HIP]) / 2
+    assert hips == pytest.approx(0.0, abs=1e-9)
+    assert sk.depth[Joint.NECK] == pytest.approx((sk.depth[Joint.R_SHOULDER] + sk.depth[Joint.L_SHOULDER]) / 2)
+    # The wrist, an arm's length nearer the camera, on x's pixel scale at the hips' distance.
+    reach_px = sk.depth[Joint.R_SHOULDER] - sk.depth[Joint.R_WRIST]
+    arm_m = BODY.length_m("upper_arm") + BODY.length_m("forearm")
+    assert reach_px == pytest.approx(CAMERA.intrinsics.focal_px * arm_m / 3.0, rel=0.1)
+    assert abs(sk.depth[Joint.L_WRIST] - sk.depth[Joint.L_SHOULDER]) < 0.2 * reach_px
+
+
+def test_depth_noise_leaves_the_2d_draws_as_they_were_and_none_means_no_depth():
+    noisy = ObservationNoise()
+    flat = replace(noisy, depth_noise=None)
+    a, b = seen_from(20.0, noise=noisy, seed=3), seen_from(20.0, noise=flat, seed=3)
+    assert b.depth is None and a.depth is not None
+    assert np.array_equal(a.xy, b.xy, equal_nan=True) and np.array_equal(a.confidence, b.confidence)
+    assert np.isnan(a.depth[a.confidence == 0]).all() and np.isfinite(a.depth[a.confidence > 0]).all()

@@ -6,10 +6,17 @@ import math
 from dataclasses import dataclass
 
 from pose2drone.config import GestureProfile
+from pose2drone.gestures.arm_depth import classify_arm_3d, held_ahead_3d
 from pose2drone.gestures.arm_state import AngleClass, ArmSide, ArmState, angle_class, classify_arm, in_interval
-from pose2drone.gestures.geometry import IMAGE_DOWN, Point, angle_deg, norm, sub, trusted_points
+from pose2drone.gestures.geometry import IMAGE_DOWN, Point, Point3, angle_deg, norm, sub, trusted_points, trusted_points_3d
 from pose2drone.gestures.table import GestureTable
 from pose2drone.types import Joint, Skeleton, View
+
+# What the 2D rules read of an arm turned toward the camera: no state (the upper arm end-on) or
+# hanging (an upper arm level toward a camera above runs down the image). Any other state stands as
+# the image shows it: its x and y are far surer than an estimated depth (BlazePose's z on the
+# development photos reads straight arms held out as bent or hanging).
+FORESHORTENED_READINGS = (ArmState.NONE, ArmState.HANGING)
 
 
 def torso_down(points: list[Point]) -> Point | None:
@@ -21,20 +28,21 @@ def torso_down(points: list[Point]) -> Point | None:
     return sum(p[0] for p in hips) / len(hips) - neck[0], sum(p[1] for p in hips) / len(hips) - neck[1]
 
 
-def with_shoulder_line(points: list[Point]) -> list[Point]:
-    """The points with a missing neck or shoulder put back from the other two (the neck is the
-    shoulders' midpoint, in OpenPose's skeleton and ours); unchanged unless exactly one is missing."""
+def with_shoulder_line(points: list[Point] | list[Point3]) -> list[Point] | list[Point3]:
+    """The points (2D or 3D) with a missing neck or shoulder put back from the other two (the
+    neck is the shoulders' midpoint, in OpenPose's skeleton and ours); unchanged unless exactly
+    one is missing."""
     right, left, neck = points[Joint.R_SHOULDER], points[Joint.L_SHOULDER], points[Joint.NECK]
     missing = [math.isnan(p[0]) for p in (right, left, neck)]
     if sum(missing) != 1:
         return points
     completed = list(points)
     if missing[2]:
-        completed[Joint.NECK] = ((right[0] + left[0]) / 2.0, (right[1] + left[1]) / 2.0)
+        completed[Joint.NECK] = tuple((r + l) / 2.0 for r, l in zip(right, left))
     else:
         seen = left if missing[0] else right
-        completed[Joint.R_SHOULDER if missing[0] else Joint.L_SHOULDER] = (2.0 * neck[0] - seen[0], 2.0 * neck[1] - seen[1])
-    return completed
+        completed[Joint.R_SHOULDER if missing[0] else Joint.L_SHOULDER] = tuple(2.0 * n - v for n, v in zip(neck, seen))
+    return completed  # type: ignore[return-value]
 
 
 def shoulder_width(points: list[Point]) -> float:
@@ -68,29 +76,45 @@ class GestureClassifier:
 
     def arm_states(self, skeleton: Skeleton) -> tuple[ArmState, ArmState]:
         """(the person's right arm, left arm)."""
-        return self._arm_states(self._points(skeleton))
+        return self._arm_states(self._points(skeleton), self._points_3d(skeleton))
 
     def _points(self, skeleton: Skeleton) -> list[Point]:
         points = trusted_points(skeleton, self.min_confidence)
-        return with_shoulder_line(points) if self.profile.complete_shoulders else points
+        return with_shoulder_line(points) if self.profile.complete_shoulders else points  # type: ignore[return-value]
 
-    def _arm_states(self, points: list[Point]) -> tuple[ArmState, ArmState]:
-        return classify_arm(points, ArmSide.RIGHT, self.profile), classify_arm(points, ArmSide.LEFT, self.profile)
+    def _points_3d(self, skeleton: Skeleton) -> list[Point3] | None:
+        """With depth, where the profile reads arms in 3D; else None."""
+        points = trusted_points_3d(skeleton, self.min_confidence) if self.profile.depth_arms else None
+        completed = points and self.profile.complete_shoulders
+        return with_shoulder_line(points) if completed else points  # type: ignore[arg-type, return-value]
+
+    def _arm_states(self, points: list[Point], points_3d: list[Point3] | None) -> tuple[ArmState, ArmState]:
+        return self._arm(points, points_3d, ArmSide.RIGHT), self._arm(points, points_3d, ArmSide.LEFT)
+
+    def _arm(self, points: list[Point], points_3d: list[Point3] | None, side: ArmSide) -> ArmState:
+        """By the 2D rules, where depth (if any) rereads the states foreshortening makes of others;
+        a state the depth finds none of stays: it adds states, never takes one away."""
+        flat = classify_arm(points, side, self.profile)
+        if points_3d is None or flat not in FORESHORTENED_READINGS:
+            return flat
+        state = classify_arm_3d(points_3d, side, self.profile)
+        return flat if state in (None, ArmState.NONE) else state
 
     def classify(self, skeleton: Skeleton, view: View) -> str | None:
         return self.read(skeleton, view).gesture
 
     def read(self, skeleton: Skeleton, view: View) -> Reading:
-        points = self._points(skeleton)
-        arms = self._arm_states(points)
-        return Reading(self._gesture(points, view, arms), arms)
+        points, points_3d = self._points(skeleton), self._points_3d(skeleton)
+        arms = self._arm_states(points, points_3d)
+        return Reading(self._gesture(points, points_3d, view, arms), arms)
 
-    def _gesture(self, points: list[Point], view: View, arms: tuple[ArmState, ArmState]) -> str | None:
+    def _gesture(self, points: list[Point], points_3d: list[Point3] | None, view: View,
+                 arms: tuple[ArmState, ArmState]) -> str | None:
         down = torso_down(points)
         if down is not None and angle_deg(down, IMAGE_DOWN) > self.profile.upright_max_tilt_deg:
             return None  # lying, bending, push-ups: arms then mean nothing
         if view is View.SIDE or (view is View.AMBIGUOUS and self._side_from_above(points)):
-            return self._side_gesture(points, IMAGE_DOWN if down is None else down)  # no hips: upright
+            return self._side_gesture(points, points_3d, IMAGE_DOWN if down is None else down)  # no hips: upright
         if down is not None and norm(down) < self.profile.min_torso_ratio * shoulder_width(points):
             return None  # a torso seen end-on: lying towards the camera, bowing
         return self.table.frontal.get(arms)
@@ -101,22 +125,25 @@ class GestureClassifier:
         across = abs(points[Joint.R_SHOULDER][0] - points[Joint.L_SHOULDER][0])
         return ratio is not None and across <= ratio * norm(sub(points[Joint.NOSE], points[Joint.NECK]))
 
-    def _side_gesture(self, points: list[Point], torso: Point) -> str | None:
+    def _side_gesture(self, points: list[Point], points_3d: list[Point3] | None, torso: Point) -> str | None:
         """The near arm held straight, perpendicular to the torso, pointing where the face points.
         An upright person shows the camera their right side only while facing the image's right
         (and their left while facing left), so the face says which arm may gesture."""
         facing = facing_sign(points)
         side = {1.0: ArmSide.RIGHT, -1.0: ArmSide.LEFT}.get(facing)
-        if side is None or side not in self.table.side or not self._points_ahead(points, side, torso, facing):
+        if side is None or side not in self.table.side or not self._points_ahead(points, points_3d, side, torso, facing):
             return None
         return self.table.side[side]
 
-    def _points_ahead(self, points: list[Point], side: ArmSide, torso: Point, facing: float) -> bool:
+    def _points_ahead(self, points: list[Point], points_3d: list[Point3] | None, side: ArmSide, torso: Point,
+                      facing: float) -> bool:
         s, e, w = (points[j] for j in side.joints)
         if norm(sub(w, s)) < self.profile.min_side_arm_ratio * norm(sub(points[Joint.NOSE], points[Joint.NECK])):
             return False  # seen end-on: pointing at the camera, not ahead
         if angle_class(angle_deg(sub(w, e), sub(s, e)), self.profile) is not AngleClass.STRAIGHT:
             return False
-        if not in_interval(angle_deg(sub(e, s), torso), self.profile.side_torso_deg):
+        square = in_interval(angle_deg(sub(e, s), torso), self.profile.side_torso_deg)
+        # Depth adds the 3D reading where the image's fails (an arm turned toward a camera above or below).
+        if not (square or (points_3d is not None and held_ahead_3d(points_3d, side, self.profile))):
             return False
         return math.copysign(1.0, w[0] - s[0]) == facing

@@ -10,6 +10,7 @@ import numpy as np
 from pose2drone.types import Skeleton
 
 Point = tuple[float, float]
+Point3 = tuple[float, float, float]  # image x, y and the pose step's depth, all in pixels
 IMAGE_DOWN: Point = (0.0, 1.0)
 IMAGE_UP: Point = (0.0, -1.0)
 
@@ -18,6 +19,15 @@ def trusted_points(skeleton: Skeleton, min_confidence: float) -> list[Point]:
     """The 18 joints as (x, y), NaN where unseen or below the confidence threshold."""
     xy = np.where((skeleton.confidence > min_confidence)[:, None], skeleton.xy, np.nan)
     return [tuple(p) for p in xy.tolist()]  # type: ignore[misc]
+
+
+def trusted_points_3d(skeleton: Skeleton, min_confidence: float) -> list[Point3] | None:
+    """The 18 joints as (x, y, depth), NaN where unseen or too weak; None without depth."""
+    if skeleton.depth is None:
+        return None
+    xyz = np.column_stack([skeleton.xy, skeleton.depth])
+    xyz = np.where((skeleton.confidence > min_confidence)[:, None], xyz, np.nan)
+    return [tuple(p) for p in xyz.tolist()]  # type: ignore[misc]
 
 
 def sub(a: Point, b: Point) -> Point:

@@ -24,11 +24,20 @@ TORSO_HALF_DEPTH_M = 0.12
 
 @dataclass(frozen=True)
 class ObservationNoise:
-    """joint_noise: pixel noise sigma as a fraction of the person's height in pixels."""
+    """joint_noise: pixel noise sigma as a fraction of the person's height in pixels.
+
+    Depth as BlazePose estimates it (None: no depth, as OpenPose): regressed from one image, its z
+    errs several times more than its x and y, per joint and for the whole body at once. So each
+    joint's depth gets depth_noise (8 times joint_noise: ~7 cm on an adult, a third of an upper
+    arm), and the whole skeleton's depth a stretch drawn from depth_scale: on the development
+    photos its z spans a forearm up to 4 times the forearm's own length (an arm straight up
+    reads as reaching toward the camera), so depth stretched 1-3 times is a mild stand-in."""
 
     joint_noise: float = 0.005
     drop_probability: float = 0.002
     confidence_range: tuple[float, float] = (0.5, 1.0)
+    depth_noise: float | None = 0.04
+    depth_scale: tuple[float, float] = (1.0, 3.0)
 
 
 def _facing_camera(points: np.ndarray, normals: np.ndarray, lens: np.ndarray, limit_deg: float) -> np.ndarray:
@@ -64,4 +73,19 @@ def observe(person: Person3D, camera: PinholeCamera, noise: ObservationNoise, rn
     noisy = pixels + rng.normal(0.0, noise.joint_noise * size_px, pixels.shape)
     seen &= rng.random(NUM_JOINTS) >= noise.drop_probability
     confidence = np.where(seen, rng.uniform(*noise.confidence_range, NUM_JOINTS), 0.0)
-    return Skeleton(xy=np.where(seen[:, None], noisy, np.nan), confidence=confidence, track_id=track_id)
+    # Depth draws from a child stream: the 2D draws, and every figure that reads no depth, stay as they were.
+    depth = None if noise.depth_noise is None else estimated_depth(camera_points, camera, size_px, noise,
+                                                                   rng.spawn(1)[0])
+    return Skeleton(xy=np.where(seen[:, None], noisy, np.nan), confidence=confidence, track_id=track_id, depth=depth)
+
+
+def estimated_depth(camera_points: np.ndarray, camera: PinholeCamera, size_px: float, noise: ObservationNoise,
+                    rng: np.random.Generator) -> np.ndarray:
+    """BlazePose's z: each joint's depth from the hips' midpoint in pixels at the hips' distance
+    (x's scale there), smaller nearer; the neck the shoulders' midpoint, as coco18.py makes it."""
+    depth = camera_points[:, 2]
+    hips = depth[[Joint.R_HIP, Joint.L_HIP]].mean()
+    px = (depth - hips) * camera.intrinsics.focal_px / max(float(hips), 1e-3)
+    px = px * rng.uniform(*noise.depth_scale) + rng.normal(0.0, noise.depth_noise * size_px, NUM_JOINTS)
+    px[Joint.NECK] = (px[Joint.R_SHOULDER] + px[Joint.L_SHOULDER]) / 2.0
+    return px

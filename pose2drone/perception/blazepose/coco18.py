@@ -26,10 +26,13 @@ def to_skeleton(landmarks: Landmarks, image_shape: tuple[int, ...], min_visibili
     height, width = image_shape[:2]
     xy = np.full((NUM_JOINTS, 2), np.nan)
     confidence = np.zeros(NUM_JOINTS)
+    depth = np.full(NUM_JOINTS, np.nan)
     xy[_COCO] = landmarks.xy[_BLAZE]
+    depth[_COCO] = landmarks.depth[_BLAZE]
     confidence[_COCO] = np.minimum(landmarks.visibility[_BLAZE], landmarks.presence[_BLAZE])
     xy[Joint.NECK] = (landmarks.xy[11] + landmarks.xy[12]) / 2.0
+    depth[Joint.NECK] = (landmarks.depth[11] + landmarks.depth[12]) / 2.0
     confidence[Joint.NECK] = min(confidence[Joint.R_SHOULDER], confidence[Joint.L_SHOULDER])
     inside = (xy[:, 0] >= 0) & (xy[:, 0] < width) & (xy[:, 1] >= 0) & (xy[:, 1] < height)
     confidence[~inside | (confidence < min_visibility)] = 0.0
-    return Skeleton(xy=xy, confidence=confidence, track_id=track_id)
+    return Skeleton(xy=xy, confidence=confidence, track_id=track_id, depth=depth)

@@ -24,6 +24,7 @@ LANDMARK_OUTPUTS = (0, 1)
 @dataclass(frozen=True, eq=False)
 class Landmarks:
     xy: np.ndarray  # (39, 2) image pixels
+    depth: np.ndarray  # (39,) image pixels on x's scale, from the hips' midpoint, smaller nearer the camera
     visibility: np.ndarray  # (39,) 0..1: in view and not occluded
     presence: np.ndarray  # (39,) 0..1: inside the frame
     pose_score: float  # 0..1: a person is in the crop at all
@@ -71,8 +72,11 @@ class LandmarkModel:
         raw, flag = self._model.run(tensor)
         values = raw.reshape(NUM_LANDMARKS, VALUES_PER_LANDMARK)
         xy = values[:, :2].astype(np.float64) @ to_image[:, :2].T + to_image[:, 2]
+        # z is in crop pixels like x: the crop-to-image matrix (a rotation and a scale) scales it.
+        crop_to_image_scale = float(np.sqrt(abs(np.linalg.det(to_image[:, :2]))))
         return Landmarks(
             xy=xy,
+            depth=values[:, 2].astype(np.float64) * crop_to_image_scale,
             visibility=_sigmoid(values[:, 3]),
             presence=_sigmoid(values[:, 4]),
             pose_score=float(flag.reshape(-1)[0]),

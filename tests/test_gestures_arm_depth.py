@@ -1,0 +1,139 @@
+"""Arm states read with BlazePose's per-joint depth: an arm turned toward a camera above or below
+reads as held, where its 2D angles alone do not; the paper's rules never read depth."""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from pose2drone.config import GestureConfig
+from pose2drone.gestures.arm_depth import classify_arm_3d, fused_limb, held_ahead_3d
+from pose2drone.gestures.arm_state import ArmSide, ArmState
+from pose2drone.gestures.classifier import FORESHORTENED_READINGS, GestureClassifier
+from pose2drone.gestures.table import GestureTable
+from pose2drone.geometry.body import BodyParams
+from pose2drone.sim.arm_turn import turned
+from pose2drone.sim.gesture_poses import Variation, gesture_posture
+from pose2drone.sim.kinematics import pose_person
+from pose2drone.sim.observe import ObservationNoise, observe
+from pose2drone.sim.scene import ElevatedViews, place_facing
+from pose2drone.types import Joint, Skeleton, View
+
+TABLE = GestureTable.load()
+CONFIG = GestureConfig()
+DEFAULT = GestureClassifier(CONFIG.default, TABLE, CONFIG.joint_min_confidence)
+PAPER = GestureClassifier(CONFIG.paper, TABLE, CONFIG.joint_min_confidence)
+EXACT = ObservationNoise(joint_noise=0.0, drop_probability=0.0, depth_noise=0.0, depth_scale=(1.0, 1.0))
+
+
+def seen_from(elevation_deg: float, gesture: str, turn_deg: float, noise: ObservationNoise, seed: int = 0,
+              variation: Variation = Variation(0.0, 0.0, 0.0)) -> Skeleton:
+    """The gesture (held exactly unless varied), facing the camera, both arms swung `turn_deg`
+    toward it, the camera 2 m away and `elevation_deg` above (below) the shoulders."""
+    rng = np.random.default_rng(seed)
+    body = BodyParams()
+    posture = gesture_posture(TABLE.entry(gesture), rng, variation)
+    posture = replace(posture, torso_pitch_deg=0.0, right_arm=turned(posture.right_arm, turn_deg),
+                      left_arm=turned(posture.left_arm, turn_deg))
+    views = ElevatedViews(distance_m=(2.0, 2.0), elevation_deg=(elevation_deg, elevation_deg), off_axis=0.0)
+    placement, camera = place_facing(body, 0.0, rng, views)
+    return observe(pose_person(body, posture, placement), camera, noise, rng)
+
+
+def without_depth(skeleton: Skeleton) -> Skeleton:
+    return Skeleton(skeleton.xy, skeleton.confidence, skeleton.track_id)
+
+
+def test_up_with_both_arms_turned_50_degrees_toward_a_camera_above_reads_up_with_depth_only():
+    skeleton = seen_from(40.0, "Up", 50.0, EXACT, seed=2, variation=Variation())
+    flat = DEFAULT.read(without_depth(skeleton), View.FRONT)
+    # The right upper arm, a little low and turned toward the camera above, runs down the image
+    # with its forearm leaning: the 2D rules read it hanging.
+    assert flat.gesture is None and flat.arms == (ArmState.HANGING, ArmState.FOREARM_UP)
+    assert flat.arms[0] in FORESHORTENED_READINGS
+    deep = DEFAULT.read(skeleton, View.FRONT)
+    assert deep.gesture == "Up" and deep.arms == (ArmState.FOREARM_UP, ArmState.FOREARM_UP)
+
+
+def test_with_blazepose_like_depth_noise_depth_recovers_most_foreshortened_downs():
+    noise = ObservationNoise()  # the synthetic set's: depth error ~7 cm a joint, stretched 1-3 times
+    flat = deep = 0
+    for seed in range(60):
+        skeleton = seen_from(40.0, "Down", 50.0, noise, seed, Variation())
+        flat += DEFAULT.read(without_depth(skeleton), View.FRONT).gesture == "Down"
+        deep += DEFAULT.read(skeleton, View.FRONT).gesture == "Down"
+    assert deep >= 0.8 * 60 and deep >= flat + 0.3 * 60
+
+
+@pytest.mark.parametrize("gesture", ["Up", "Down", "Right", "Forward", "Cheese"])
+@pytest.mark.parametrize("elevation", [-40.0, 0.0, 40.0])
+def test_depth_never_costs_a_gesture_held_exactly(gesture, elevation):
+    skeleton = seen_from(elevation, gesture, 30.0, EXACT)
+    assert DEFAULT.read(skeleton, View.FRONT).gesture == gesture
+
+
+def _arm(shoulder, elbow, wrist, side=ArmSide.RIGHT) -> list:
+    """3D points (x right, y down, depth: smaller nearer), a shoulder width of 100."""
+    points = [(math.nan,) * 3] * 18
+    points[Joint.NECK] = (0.0, 0.0, 0.0)
+    points[Joint.R_SHOULDER], points[Joint.L_SHOULDER] = (-50.0, 0.0, 0.0), (50.0, 0.0, 0.0)
+    points[Joint.R_HIP], points[Joint.L_HIP] = (-35.0, 150.0, 0.0), (35.0, 150.0, 0.0)
+    s, e, w = side.joints
+    points[e], points[w] = elbow, wrist
+    return points
+
+
+def test_a_straight_arm_pointing_at_the_camera_is_no_state_one_turned_60_degrees_is_out():
+    at_camera = _arm(None, (-50.0, 0.0, -90.0), (-50.0, 0.0, -160.0))
+    assert classify_arm_3d(at_camera, ArmSide.RIGHT, CONFIG.default) is ArmState.NONE
+    c, s = math.cos(math.radians(60)), math.sin(math.radians(60))
+    turned_out = _arm(None, (-50.0 - 90 * c, 0.0, -90 * s), (-50.0 - 160 * c, 0.0, -160 * s))
+    assert classify_arm_3d(turned_out, ArmSide.RIGHT, CONFIG.default) is ArmState.OUT
+
+
+def test_a_hand_on_the_hip_is_no_forearm_down_however_the_elbow_turns():
+    # The elbow out and back, the wrist at the hip: inside the shoulder along the arm's bearing.
+    on_hip = _arm(None, (-85.0, 60.0, 30.0), (-40.0, 120.0, 0.0))
+    assert classify_arm_3d(on_hip, ArmSide.RIGHT, CONFIG.default) in (ArmState.NONE, ArmState.HANGING)
+
+
+def test_without_depth_or_hips_the_3d_reading_defers_to_the_2d_rules():
+    points = _arm(None, (-140.0, 0.0, 0.0), (-210.0, 0.0, math.nan))
+    assert classify_arm_3d(points, ArmSide.RIGHT, CONFIG.default) is None
+    points = _arm(None, (-140.0, 0.0, 0.0), (-210.0, 0.0, 0.0))
+    points[Joint.R_HIP] = points[Joint.L_HIP] = (math.nan,) * 3
+    assert classify_arm_3d(points, ArmSide.RIGHT, CONFIG.default) is None
+
+
+def test_a_side_gestures_arm_in_3d_points_ahead_not_out_to_the_side_nor_down():
+    ahead = _arm(None, (-50.0, 0.0, -90.0), (-50.0, 0.0, -160.0))
+    assert held_ahead_3d(ahead, ArmSide.RIGHT, CONFIG.default)
+    t_pose = _arm(None, (-140.0, 0.0, 0.0), (-210.0, 0.0, 0.0))  # square to the torso as well
+    hanging = _arm(None, (-50.0, 90.0, 0.0), (-50.0, 160.0, 0.0))
+    bent = _arm(None, (-50.0, 0.0, -90.0), (-50.0, -70.0, -90.0))  # the forearm up
+    assert not any(held_ahead_3d(p, ArmSide.RIGHT, CONFIG.default) for p in (t_pose, hanging, bent))
+
+
+def test_an_end_on_limb_reaches_its_length_in_depth_the_way_the_estimate_says():
+    start = np.array([0.0, 0.0, 0.0])
+    # 10 px long in the image, 65 long, the estimate says 30 nearer: about 64 nearer.
+    v = fused_limb(start, np.array([10.0, 0.0, -30.0]), 65.0, depth_sigma=30.0)
+    assert v[0] == 10.0 and -66.0 < v[2] < -55.0
+    # A limb as long in the image as it is: the estimate's noisy depth counts for less.
+    v = fused_limb(start, np.array([65.0, 0.0, 30.0]), 65.0, depth_sigma=30.0)
+    assert 0.0 < v[2] < 30.0
+
+
+def test_the_paper_profile_reads_the_same_with_and_without_depth():
+    for seed in range(20):
+        skeleton = seen_from(40.0, "Up", 50.0, ObservationNoise(), seed)
+        assert PAPER.read(skeleton, View.FRONT) == PAPER.read(without_depth(skeleton), View.FRONT)
+
+
+def test_a_skeleton_without_depth_keeps_none_and_unseen_joints_lose_theirs():
+    xy, conf = np.zeros((18, 2)), np.ones(18)
+    assert Skeleton(xy, conf).depth is None
+    conf[Joint.R_WRIST] = 0.0
+    depth = Skeleton(xy, conf, depth=np.arange(18.0)).depth
+    assert math.isnan(depth[Joint.R_WRIST]) and depth[Joint.L_WRIST] == Joint.L_WRIST and not depth.flags.writeable
