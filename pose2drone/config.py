@@ -608,6 +608,9 @@ class SafetyConfig(Section):
     max_vertical_mps: float = setting(0.8, POSITIVE)
     max_yaw_rate_dps: float = setting(90.0, POSITIVE)
     perception_timeout_s: float = setting(0.3, POSITIVE)
+    # A gesture counts if its frame was captured at most this long before the tick that reads it:
+    # a frame perceived slowly (a loaded machine) still starts its maneuver, a lagging camera's not.
+    gesture_max_age_s: float = setting(1.0, POSITIVE)
     user_lost_hover_s: float = setting(3.0, POSITIVE)
     user_lost_land_s: float = setting(20.0, POSITIVE)
     height_ceiling_m: float = setting(3.0, POSITIVE)

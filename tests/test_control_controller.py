@@ -81,13 +81,25 @@ def test_a_hover_on_stale_perception_pauses_a_maneuver_and_it_still_flies_its_wh
 
 
 def test_a_gesture_carried_on_to_a_newer_frame_counts_unless_it_was_seen_too_long_ago() -> None:
-    timeout_s = Config().safety.perception_timeout_s
+    max_age_s = Config().safety.gesture_max_age_s
     recent, stale = Driver(Mode.GESTURE), Driver(Mode.GESTURE)
-    for loop, age_s in ((recent, 2 * DT), (stale, timeout_s + DT)):
+    for loop, age_s in ((recent, 2 * DT), (stale, max_age_s + DT)):
         loop.run(1.0)
         loop.run(2.0, gestures={30: "Up"}, gesture_age_s=age_s)
     assert recent.started == ["Up"] and stale.started == []
     assert stale.climbed_m == 0.0
+
+
+def test_a_gesture_seen_late_still_flies_its_whole_amount() -> None:
+    """Perceived 0.35 s after its frame (a loaded machine; the face check of a 2-core box under
+    load): it still counts, and the profile starts at its first tick, not 0.35 s into its ramp."""
+    prompt, late = Driver(Mode.GESTURE), Driver(Mode.GESTURE)
+    for loop, age_s in ((prompt, 0.0), (late, 0.35)):
+        loop.run(1.0)
+        loop.run(4.0, gestures={30: "Up"}, gesture_age_s=age_s)
+    assert late.started == prompt.started == ["Up"]
+    assert late.climbed_m == pytest.approx(Config().maneuvers.move_cm / 100.0, rel=0.02)
+    assert late.climbed_m == pytest.approx(prompt.climbed_m, rel=0.01)
 
 
 def test_a_gesture_held_on_counts_once_however_far_apart_a_slow_camera_spaces_its_events() -> None:

@@ -45,10 +45,11 @@ class Controller:
         self.user_speed = UserSpeedEstimator(config.follow.feed_forward)
         self.smoother = SetpointSmoother(config.smoother)
         self.maneuver: Maneuver | None = None
-        # The maneuver's own clock: from the gesture's capture time it runs only across ticks whose
-        # setpoint the supervisor let out, so a hover (stale perception) pauses the profile instead
-        # of eating into its amount.
-        self._maneuver_t = 0.0
+        # The maneuver's own clock (None: not flown yet): its first tick flies the profile from its
+        # start, however late the gesture's frame was perceived, and it runs on only across ticks
+        # whose setpoint the supervisor let out, so neither the latency nor a hover (stale
+        # perception) eats into its amount.
+        self._maneuver_t: float | None = None
         self._last_flown = True
         self._cooldown_until = -math.inf
         self._last_gesture: tuple[str, float] | None = None
@@ -107,10 +108,21 @@ class Controller:
     def _observe(self, obs: Observation, t: float, in_air: bool) -> tuple[str | None, str | None]:
         """The gesture acted on, if any, and the app's action it asked for (photo, record)."""
         self._perception_t = obs.t
-        if t - obs.t > self.config.safety.perception_timeout_s:
-            # A stale frame (a lagging camera): neither its gesture nor the user in it count, so a
-            # camera that stays late ends, as a lost user does, in a landing.
+        # A stale frame (a lagging camera): the user in it does not count, so a camera that stays
+        # late ends, as a lost user does, in a landing.
+        if t - obs.t <= self.config.safety.perception_timeout_s:
+            self._take_user(obs)
+        gesture = obs.gesture
+        if gesture is None or not self.modes.mode.takes_gestures:
             return None, None
+        # A gesture is what the user asked, and its maneuver flies only on fresh perception (the
+        # supervisor hovers it otherwise): one perceived slowly still counts, one a lagging
+        # camera shows long after does not.
+        if t - gesture.t > self.config.safety.gesture_max_age_s:
+            return None, None
+        return self._gesture(gesture.name, gesture.t, in_air, gesture.action)
+
+    def _take_user(self, obs: Observation) -> None:
         if obs.sees_user:
             self._user_t = obs.t
             # The speed filter is quick, so it takes only the readings the distance filter's gate passed.
@@ -118,12 +130,6 @@ class Controller:
                 self.user_speed.observe(obs.distance_cm, obs.t)  # type: ignore[arg-type]
         if obs.gesture is None and self._last_gesture is not None and obs.reading == self._last_gesture[0]:
             self._last_gesture = (obs.reading, obs.t)  # still held: a slow camera's events come far apart
-        gesture = obs.gesture
-        if gesture is None or not self.modes.mode.takes_gestures:
-            return None, None
-        if t - gesture.t > self.config.safety.perception_timeout_s:
-            return None, None  # an unread gesture carried on to a newer frame, but seen too long ago
-        return self._gesture(gesture.name, gesture.t, in_air, gesture.action)
 
     def _gesture(self, name: str, t: float, in_air: bool, taught_action: str | None = None) -> tuple[str | None, str | None]:
         action = self.planner.action(name, taught_action)
@@ -146,7 +152,7 @@ class Controller:
         self.maneuver = self.planner.plan(name, t, distance_cm / 100.0, taught_action)
         if self.maneuver is None:
             return None, None
-        self._maneuver_t, self._last_flown = t, True
+        self._maneuver_t, self._last_flown = None, True
         self.follower.reset()
         return name, None
 
@@ -159,10 +165,11 @@ class Controller:
     def _raw_setpoint(self, t: float, dt: float) -> Setpoint:
         maneuver = self.maneuver
         if maneuver is not None:
-            if self._last_flown:  # its first tick catches up from the gesture's capture time
-                self._maneuver_t = t if self._maneuver_t <= maneuver.start_t else self._maneuver_t + dt
-            if not maneuver.done(self._maneuver_t):
-                planned = replace(maneuver.setpoint(self._maneuver_t), t=t)
+            if self._last_flown:
+                self._maneuver_t = maneuver.start_t if self._maneuver_t is None else self._maneuver_t + dt
+            profile_t = maneuver.start_t if self._maneuver_t is None else self._maneuver_t
+            if not maneuver.done(profile_t):
+                planned = replace(maneuver.setpoint(profile_t), t=t)
                 if not maneuver.keeps_distance:
                     return planned
                 held = self._follow(t, dt)
