@@ -111,7 +111,7 @@ class Controller:
         # A stale frame (a lagging camera): the user in it does not count, so a camera that stays
         # late ends, as a lost user does, in a landing.
         if t - obs.t <= self.config.safety.perception_timeout_s:
-            self._take_user(obs)
+            self._take_fresh_frame(obs)
         gesture = obs.gesture
         if gesture is None or not self.modes.mode.takes_gestures:
             return None, None
@@ -122,7 +122,8 @@ class Controller:
             return None, None
         return self._gesture(gesture.name, gesture.t, in_air, gesture.action)
 
-    def _take_user(self, obs: Observation) -> None:
+    def _take_fresh_frame(self, obs: Observation) -> None:
+        """The user in a fresh frame, and what its arms form (a gesture still held)."""
         if obs.sees_user:
             self._user_t = obs.t
             # The speed filter is quick, so it takes only the readings the distance filter's gate passed.
