@@ -22,6 +22,7 @@ from fault_support import (
     zero_from,
 )
 from pose2drone.flightlog.reader import read_log
+from pose2drone.flightlog.summary import format_summary, summarize
 from pose2drone.control.modes import Mode
 from pose2drone.sim.drone import FlightPhase
 from pose2drone.sim.wall_clock import WallClockSim
@@ -44,8 +45,12 @@ def test_a_hung_camera_hovers_within_the_perception_timeout(tmp_path, record_pro
     record_property("time_to_safe_s", round(time_to_hover, 3))
     timeout = CONFIG.safety.perception_timeout_s
     assert timeout - TICK_S <= time_to_hover <= timeout + TICK_S + SCHEDULING_SLACK_S
-    warnings = [e["text"] for e in read_log(result.log_path).events if e["kind"] == "warning"]
-    assert any("no fresh perception: hovering" in w for w in warnings)
+    # One warning for the one hover, in /log and in the summary (each hover was once logged twice).
+    log = read_log(result.log_path)
+    warnings = [e["text"] for e in log.events if e["kind"] == "warning"]
+    assert [w for w in warnings if "no fresh perception" in w] == ["safety: no fresh perception: hovering"]
+    summary = format_summary(summarize(log)).splitlines()
+    assert len([line for line in summary if "no fresh perception" in line]) == 1
     assert result.code == 0  # the flight ran to its end, hovering; then it landed
     assert spy.inner.sim.drone.phase is FlightPhase.GROUNDED
 

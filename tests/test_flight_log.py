@@ -18,7 +18,7 @@ from flight_records import T0, Flight, simulated_flight, write_flight
 from pose2drone.flightlog import writer as flight_log
 from pose2drone.flightlog.writer import FlightLog
 from pose2drone.flightlog.reader import LogError, read_log
-from pose2drone.flightlog.summary import summarize
+from pose2drone.flightlog.summary import format_summary, summarize
 from pose2drone.runtime.records import Event
 from pose2drone.cli import main
 from pose2drone.config import Config, overlay
@@ -121,6 +121,17 @@ def test_log_summary_command(log_path: Path, capsys: pytest.CaptureFixture[str])
         f"  {warned}  distance estimate lost"]
     assert f"started at {anchor.local(start_t).isoformat(timespec='seconds')}" in text
 
+
+
+def test_a_repeated_warning_is_one_summary_line_with_its_count(tmp_path: Path) -> None:
+    log = FlightLog(tmp_path / "flight.mcap", Config(), {"backend": "sim"})
+    for i, text in enumerate(["user lost", "battery low", "user lost", "user lost"]):
+        log.event(Event(T0 + i, "warning", text))
+    log.close()
+    s = summarize(read_log(tmp_path / "flight.mcap"))
+    assert [(w["text"], w["count"]) for w in s["warnings"]] == [("user lost", 3), ("battery low", 1)]
+    lines = [line for line in format_summary(s).splitlines() if "user lost" in line]
+    assert len(lines) == 1 and lines[0].endswith("user lost  (3 times)")
 
 def test_a_log_cut_anywhere_reads_back_its_intact_prefix(flight: Flight, tmp_path: Path) -> None:
     # Flushed at every write, as a crash leaves a log flushed every log_flush_s: whole up to its last flush.

@@ -23,7 +23,7 @@ def test_the_licence_is_an_spdx_string_setuptools_reads_without_a_warning():
 
 
 def test_git_ignores_the_flights_and_the_demo_output():
-    paths = ["flights/2026-01-01_12-00-00/flight.mcap", "out/demo/report.md"]
+    paths = ["flights/2026-01-01_12-00-00/flight.mcap", "out/demo/report.md", "demo_report/report.md"]
     result = subprocess.run(["git", "check-ignore", "--no-index", *paths], cwd=ROOT, capture_output=True, text=True)
     assert result.stdout.split() == paths
 
