@@ -11,7 +11,7 @@ import cv2
 import pytest
 
 from pose2drone.config import Config
-from test_loop_guard import GatedFlight
+from loop_support import GatedFlight
 
 
 @pytest.fixture
