@@ -11,8 +11,8 @@ import pytest
 from pose2drone.cli import main
 from pose2drone.config import Config, ConfigError, load_config
 from pose2drone.eval.gestures.evaluation import score
-from pose2drone.eval.gestures.synthetic import everyday_samples, gesture_samples
-from pose2drone.gestures.keypoints import FEATURES, features, mirrored
+from pose2drone.eval.gestures.synthetic import everyday_samples, foreshortened, gesture_samples
+from pose2drone.gestures.keypoints import DEPTH_FEATURES, FEATURES, features, mirrored, with_depth
 from pose2drone.gestures.learned import LearnedModel
 from pose2drone.gestures.learned_profile import LearnedClassifier, load_learned_profile
 from pose2drone.gestures.profiles import frame_classifier
@@ -36,6 +36,16 @@ def test_the_learned_profile_reads_unseen_synthetic_people_and_rejects_everyday_
     scores = score(samples, {"learned": frame_classifier(CONFIG.gestures, TABLE, "learned")}, ViewEstimator(CONFIG.view))
     assert scores["learned"].mean_accuracy >= 0.97 and scores["learned"].min_accuracy >= 0.9
     assert scores["learned"].false_trigger_rate <= 0.01
+
+
+def test_the_learned_profile_reads_foreshortened_views_with_depth_and_without():
+    rng = np.random.default_rng(78)
+    samples = list(gesture_samples(TABLE, 30, rng, foreshortened()))
+    flat = [(label, Skeleton(s.xy, s.confidence)) for label, s in samples]  # OpenPose's: no depth
+    classifier = {"learned": frame_classifier(CONFIG.gestures, TABLE, "learned")}
+    for tried in (samples, flat):
+        scores = score(tried, classifier, ViewEstimator(CONFIG.view))["learned"]
+        assert scores.mean_accuracy >= 0.97 and scores.min_accuracy >= 0.9
 
 
 def test_the_profile_is_chosen_in_the_config(tmp_path):
@@ -69,10 +79,32 @@ def test_features_centre_on_the_neck_scale_by_the_body_and_need_the_shoulders():
     assert features(Skeleton(skeleton.xy, blind), View.FRONT, 0.1) is None
 
 
+def test_the_depth_block_reads_depth_from_the_neck_and_is_zero_without_it():
+    rng = np.random.default_rng(0)
+    _, skeleton = next(iter(gesture_samples(TABLE, 1, rng)))
+    assert skeleton.depth is not None
+    row = with_depth(skeleton, View.FRONT, 0.1)
+    assert row is not None and row.shape == (FEATURES + DEPTH_FEATURES,)
+    assert np.allclose(row[:FEATURES], features(skeleton, View.FRONT, 0.1)) and row[-1] == 1.0
+    deeper = Skeleton(skeleton.xy, skeleton.confidence, depth=skeleton.depth + 100.0)
+    assert np.allclose(with_depth(deeper, View.FRONT, 0.1), row, atol=1e-5)  # only the depth from the neck counts
+    flat = with_depth(Skeleton(skeleton.xy, skeleton.confidence), View.FRONT, 0.1)
+    assert np.allclose(flat[:FEATURES], row[:FEATURES]) and not flat[FEATURES:].any()
+
+
+def test_the_learned_rows_put_back_a_hidden_shoulder():
+    rng = np.random.default_rng(0)
+    _, skeleton = next(iter(gesture_samples(TABLE, 1, rng)))
+    blind = skeleton.confidence.copy()
+    blind[2] = 0.0  # the right shoulder unseen: the neck and the left shoulder place it
+    row = with_depth(Skeleton(skeleton.xy, blind, depth=skeleton.depth), View.FRONT, 0.1)
+    assert row is not None and row[-1] == 1.0
+
+
 def test_a_model_below_its_threshold_rejects_and_survives_float16():
     model = load_learned_profile()
     again = LearnedModel.from_arrays(model.to_arrays())
-    rows = np.random.default_rng(1).normal(0, 1, (20, FEATURES)).astype(np.float32)
+    rows = np.random.default_rng(1).normal(0, 1, (20, model.inputs)).astype(np.float32)
     assert again.classify_rows(rows) == model.classify_rows(rows)
-    strict = LearnedModel(model.labels, model.weights, 1.01)
+    strict = LearnedModel(model.labels, model.weights, 1.01, model.inputs)
     assert strict.classify_rows(rows) == [None] * 20

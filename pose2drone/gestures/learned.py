@@ -16,18 +16,27 @@ from pose2drone.perception.distance.network import NumpyNet, weight_shapes
 WIDTH, LAYERS = 64, 2
 
 
+def _width(weights: Mapping[str, np.ndarray]) -> int:
+    """From the first layer's weight (NumpyNet checks every other against it)."""
+    first = weights.get("first.weight")
+    return WIDTH if first is None else int(np.shape(first)[0])
+
+
 @dataclass(frozen=True, eq=False)
 class LearnedModel:
-    """labels: the gestures, then NO_GESTURE (the reject output); weights as NumpyNet names them."""
+    """labels: the gestures, then NO_GESTURE (the reject output); weights as NumpyNet names them;
+    inputs: the feature row's width (keypoints.py: FEATURES, or with the depth block after it); the
+    hidden layers' width is the first weight's (a user's taught gesture is WIDTH wide, the profile wider)."""
 
     labels: tuple[str, ...]
     weights: Mapping[str, np.ndarray]
     threshold: float
+    inputs: int = FEATURES
 
     def __post_init__(self) -> None:
         if not self.labels or self.labels[-1] != NO_GESTURE:
             raise ValueError(f"the last label must be {NO_GESTURE!r}")
-        object.__setattr__(self, "_net", NumpyNet(self.weights, FEATURES, len(self.labels), WIDTH, LAYERS))
+        object.__setattr__(self, "_net", NumpyNet(self.weights, self.inputs, len(self.labels), _width(self.weights), LAYERS))
 
     @staticmethod
     def shapes(outputs: int) -> dict[str, tuple[int, ...]]:
@@ -54,4 +63,5 @@ class LearnedModel:
     @classmethod
     def from_arrays(cls, arrays: Mapping[str, np.ndarray]) -> LearnedModel:
         weights = {k: np.asarray(v, dtype=np.float32) for k, v in arrays.items() if k not in ("labels", "threshold")}
-        return cls(tuple(str(x) for x in np.asarray(arrays["labels"]).tolist()), weights, float(arrays["threshold"]))
+        return cls(tuple(str(x) for x in np.asarray(arrays["labels"]).tolist()), weights, float(arrays["threshold"]),
+                   int(np.shape(arrays["first.weight"])[1]))

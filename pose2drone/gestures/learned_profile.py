@@ -1,6 +1,7 @@
 """The `learned` gesture profile: the table's built-in gestures read by a classifier trained on
-the synthetic multi-view person (pose2drone/eval/gestures/learning.py), shipped beside this
-module. The arm states (the HUD's) stay the default profile's rules."""
+the synthetic multi-view person (pose2drone/eval/gestures/profile_training.py), shipped beside
+this module; it reads each joint's depth where the pose step estimates one. The arm states (the
+HUD's) stay the default profile's rules."""
 
 from __future__ import annotations
 
@@ -9,9 +10,9 @@ from importlib import resources
 import numpy as np
 
 from pose2drone.gestures.classifier import GestureClassifier, Reading
-from pose2drone.gestures.keypoints import features
+from pose2drone.gestures.keypoints import with_depth
 from pose2drone.gestures.learned import LearnedModel
-from pose2drone.gestures.table import SideGesture
+from pose2drone.gestures.table import GestureTable, SideGesture
 from pose2drone.types import Skeleton, View
 
 LEARNED_PROFILE = "learned_profile.npz"
@@ -43,8 +44,17 @@ class LearnedClassifier:
         ruled = self.rules.read(skeleton, view)
         if ruled.gesture is not None and ruled.gesture not in self.model.labels:
             return ruled
-        row = features(skeleton, view, self.min_confidence)
+        row = with_depth(skeleton, view, self.min_confidence)
         gesture = None if row is None else self.model.classify_rows(row[None])[0]
-        if gesture not in self.table.names or isinstance(self.table.entry(gesture), SideGesture) != (view is View.SIDE):
-            return Reading(None, ruled.arms)  # the table's own rule: side gestures in a side view, frontal ones in any other
+        if gesture not in self.table.names or not view_allows(gesture, self.table, view):
+            return Reading(None, ruled.arms)
         return Reading(gesture, ruled.arms)
+
+
+def view_allows(gesture: str, table: GestureTable, view: View) -> bool:
+    """The table's rule, frontal gestures in any view but a side one, side gestures in a side view;
+    and in an ambiguous one, where a profile seen from above or below often hides an ear (the
+    model was trained on those and reads the view beside the joints)."""
+    if isinstance(table.entry(gesture), SideGesture):
+        return view in (View.SIDE, View.AMBIGUOUS)
+    return view is not View.SIDE
