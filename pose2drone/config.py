@@ -264,6 +264,10 @@ class GestureProfile(Section):
     # The same for a forearm up: a hand at the ear or behind the head rests inside the shoulder,
     # a forearm held up and leaning in does not (None = off).
     min_hand_up_out: float | None = setting(None, NOT_NEGATIVE)
+    # A forearm within this of the image's plumb is plumb (None = off): held down from an elbow
+    # bent square it needs its wrist only min_hand_up_out outside the shoulder (a hand on the hip
+    # slants the forearm in to the waist); for a forearm up, see turned_max_upper_arm.
+    plumb_forearm_deg: float | None = setting(None, between(0, 90))
     # A gesture is held: over the last hold_window_s no elbow or wrist may move faster than this
     # many body sizes (~ shoulder widths) per second against the shoulders: the box its path
     # stays in, each position averaged over hold_smoothing_s against pose noise, spans at most
@@ -283,16 +287,28 @@ class GestureProfile(Section):
     # An upper arm seen end-on still takes that state from an upright forearm at least this many
     # shoulder widths long (None = off): a bent arm whose upper arm points at the camera.
     end_on_min_forearm: float | None = setting(None, NOT_NEGATIVE)
+    # Where the elbow angle reads Straight, a forearm plumb up is forearm up on an upper arm
+    # shorter than this many shoulder widths (None = off): an upper arm held level toward a
+    # camera below rises in the image, while an arm held out diagonally shows its whole length.
+    turned_max_upper_arm: float | None = setting(None, NOT_NEGATIVE)
     # An Ambiguous view counts as Side when the shoulders lie within this many nose-to-neck
     # lengths of each other across the image (None = the view rule alone): seen from above or
     # below, a profile's near and far shoulder separate up and down the image, not across it.
     side_max_shoulder_dx: float | None = setting(None, NOT_NEGATIVE)
+    # Where the view reads Side (or Ambiguous as Side) and no side gesture reads, both arms count
+    # as raised with both wrists at least this many nose-to-neck lengths above their shoulders
+    # (None = off): in profile the shoulder line gives the arms no angle, and a side gesture's
+    # other arm hangs.
+    side_view_hands_over: float | None = setting(None, NOT_NEGATIVE)
     # With a depth per joint (BlazePose's), an arm the 2D rules read none, hanging or out is read
     # again in 3D against the body's axes (gestures/arm_depth.py; off: the 2D rules alone, as
     # without depth): an upper arm within depth_level_deg of level is level, above it raised,
     # below hanging; a level one turned more than depth_max_turn_deg from the shoulder line
     # toward (or away from) the camera points at it and is no state;
     depth_arms: bool = False
+    # An arm the 2D rules read raised is read again so too where β exceeds this (None = never):
+    # an upper arm held out level toward a camera below rises in the image, out of Straight.
+    depth_raised_min_beta_deg: float | None = setting(None, between(0, 180))
     depth_level_deg: float = setting(45.0, between(0, 90))
     depth_max_turn_deg: float = setting(80.0, between(0, 180))
     # a level upper arm's forearm is up, on along the upper arm (out) or down, whichever it is
@@ -304,6 +320,9 @@ class GestureProfile(Section):
     # error on a limb (two joints' depths) is depth_sigma torso lengths.
     depth_side_torso_deg: tuple[float, ...] = setting((60.0, 120.0), ANGLES)
     depth_ahead_deg: float = setting(20.0, between(0, 90))
+    # With depth, a side arm as short as this many nose-to-neck lengths counts where it is held
+    # ahead in 3D: turned toward the camera, not pointing at it (None: min_side_arm_ratio).
+    depth_min_side_arm_ratio: float | None = setting(None, NOT_NEGATIVE)
     depth_sigma: float = setting(0.2, POSITIVE)
 
 
@@ -345,6 +364,20 @@ class LooseGestureProfile(GestureProfile):
       minimum a T-pose arm at the camera read as forearm up). An upper arm held level toward a
       camera above runs down the image and reads hanging: a forearm rising upright from it is
       forearm up (0.901 -> 0.916, Up 0.87 -> 0.94; a hand at the ear stays inside the shoulder);
+    - a forearm plumb (within 20° of the image's vertical): one held down from an elbow bent
+      square needs its wrist only 0.1 shoulder widths out, as a forearm up does, since a hand on
+      the hip slants the forearm in to the waist (synthetic: 28° and more off plumb), while Down
+      with the upper arm turned toward the camera keeps it plumb and the elbow's reach short; and
+      where the elbow angle reads Straight, one held up on an upper arm under 0.8 shoulder widths
+      is forearm up: an upper arm held level toward a camera below rises in the image, an arm
+      held out and up shows its whole length (synthetic foreshortened, seed 0, both: 0.973 ->
+      0.979, Left 10 -> 5 misses of 300, Up 9 -> 5; without depth 0.916 -> 0.926, Down 47 -> 39;
+      with a slanted elbow too, reaching and a T-pose read Forward);
+    - where the view reads Side (or Ambiguous as Side) and no side gesture does, both arms count
+      as raised with both wrists 2 nose-to-neck lengths above their shoulders: in profile the
+      shoulder line is end-on and gives the arms no angle (one raised arm reads out, a T-pose's
+      arms end-on raised), the hands' height does; a side gesture's other arm hangs, and Up's
+      hands rise about 1.5 (Cheese turned 80-90° from the camera: none -> Cheese);
     - a gesture is held: over 0.65 s no elbow or wrist moved faster than 0.15 body sizes a
       second, measured from the shoulders (a drone yawing or climbing moves the whole person in
       the image) and averaged over 0.2 s, so the box the path stays in spans at most ~0.1.
@@ -369,7 +402,14 @@ class LooseGestureProfile(GestureProfile):
       fails. Depth adds states, never takes one away, and rereads no other state: on the
       development photos its z reads arms held out as bent or hanging (synthetic foreshortened,
       seed 0, depth stretched 1-3 times with ~7 cm noise: mean 0.916 -> 0.968; OpenPose skeletons,
-      without depth, read as before).
+      without depth, read as before). Depth rereads raised too where β exceeds 110°: an upper arm
+      held out level toward a camera below rises in the image, out of Straight (0.976 -> 0.979,
+      Forward 12 -> 9, Right 10 -> 8). A level upper arm counts up to 85° from the shoulder line
+      (80°: Down 10 -> 8), a side arm held ahead from 15° off it (20°: Side-Right 17 -> 11; a
+      T-pose's arm in the image plane reads 14.5° there), and one as short as 1.5 nose-to-neck
+      lengths in the image where it is held ahead in 3D: turned toward the camera, not pointing
+      at it (Side-Left 11 -> 7; the image alone keeps 2, under which a T-pose's near arm in
+      profile read Side).
     """
 
     straight_deg: tuple[float, ...] = setting((130.0, 230.0), ANGLES)
@@ -381,12 +421,19 @@ class LooseGestureProfile(GestureProfile):
     min_side_arm_ratio: float = setting(2.0, NOT_NEGATIVE)
     min_hand_out: float | None = setting(0.35, NOT_NEGATIVE)
     min_hand_up_out: float | None = setting(0.1, NOT_NEGATIVE)
+    plumb_forearm_deg: float | None = setting(20.0, between(0, 90))
     max_hold_speed: float | None = setting(0.15, POSITIVE)
     complete_shoulders: bool = True
     side_max_shoulder_dx: float | None = setting(0.4, NOT_NEGATIVE)
+    side_view_hands_over: float | None = setting(2.0, NOT_NEGATIVE)
     upright_forearm_deg: float | None = setting(30.0, between(0, 90))
     end_on_min_forearm: float | None = setting(0.75, NOT_NEGATIVE)
+    turned_max_upper_arm: float | None = setting(0.8, NOT_NEGATIVE)
     depth_arms: bool = True
+    depth_raised_min_beta_deg: float | None = setting(110.0, between(0, 180))
+    depth_max_turn_deg: float = setting(85.0, between(0, 180))
+    depth_ahead_deg: float = setting(15.0, between(0, 90))
+    depth_min_side_arm_ratio: float | None = setting(1.5, NOT_NEGATIVE)
 
 
 @dataclass(frozen=True)

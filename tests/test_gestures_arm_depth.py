@@ -14,7 +14,7 @@ from pose2drone.gestures.classifier import FORESHORTENED_READINGS, GestureClassi
 from pose2drone.gestures.table import GestureTable
 from pose2drone.geometry.body import BodyParams
 from pose2drone.sim.arm_turn import turned
-from pose2drone.sim.gesture_poses import Variation, gesture_posture
+from pose2drone.sim.gesture_poses import Variation, gesture_posture, side_heading_offset_deg
 from pose2drone.sim.kinematics import pose_person
 from pose2drone.sim.observe import ObservationNoise, observe
 from pose2drone.sim.scene import ElevatedViews, place_facing
@@ -71,6 +71,33 @@ def test_with_blazepose_like_depth_noise_depth_recovers_most_foreshortened_downs
 def test_depth_never_costs_a_gesture_held_exactly(gesture, elevation):
     skeleton = seen_from(elevation, gesture, 30.0, EXACT)
     assert DEFAULT.read(skeleton, View.FRONT).gesture == gesture
+
+
+def test_a_forearm_down_read_raised_from_a_camera_below_is_read_again_in_3d():
+    # Forward from 40° below, the arms turned 60° toward the camera: the left upper arm, level,
+    # rises in the image out of Straight (β over 110°) and reads raised; depth finds it level.
+    skeleton = seen_from(-40.0, "Forward", 60.0, EXACT, 0, Variation())
+    flat = DEFAULT.read(without_depth(skeleton), View.FRONT)
+    assert flat.arms == (ArmState.OUT, ArmState.RAISED) and flat.gesture is None
+    deep = DEFAULT.read(skeleton, View.FRONT)
+    assert deep.arms == (ArmState.OUT, ArmState.FOREARM_DOWN) and deep.gesture == "Forward"
+    unread = GestureClassifier(replace(CONFIG.default, depth_raised_min_beta_deg=None), TABLE, CONFIG.joint_min_confidence)
+    assert unread.read(skeleton, View.FRONT).arms == flat.arms
+
+
+def test_a_side_arm_turned_toward_the_camera_counts_shortened_where_depth_holds_it_ahead():
+    # Side-Right in profile, the arm swung 65° from ahead toward the camera: 1.7 nose-to-neck
+    # lengths in the image, under min_side_arm_ratio, but ahead of the shoulder line in 3D.
+    rng = np.random.default_rng(6)
+    body = BodyParams()
+    posture = gesture_posture(TABLE.entry("Side-Right"), rng, Variation(0.0, 0.0, 0.0))
+    posture = replace(posture, right_arm=turned(posture.right_arm, -65.0))
+    placement, camera = place_facing(body, side_heading_offset_deg(TABLE.entry("Side-Right")), rng)
+    skeleton = observe(pose_person(body, posture, placement), camera, EXACT, rng)
+    assert DEFAULT.classify(skeleton, View.SIDE) == "Side-Right"
+    assert DEFAULT.classify(without_depth(skeleton), View.SIDE) is None
+    whole = replace(CONFIG.default, depth_min_side_arm_ratio=CONFIG.default.min_side_arm_ratio)
+    assert GestureClassifier(whole, TABLE, CONFIG.joint_min_confidence).classify(skeleton, View.SIDE) is None
 
 
 def _arm(shoulder, elbow, wrist, side=ArmSide.RIGHT) -> list:

@@ -181,6 +181,26 @@ def test_default_reads_an_upright_forearm_above_an_upper_arm_read_hanging_as_up(
     assert state(right_arm(90.0, 55.0, 75.0, 180.0), profile=DEFAULT) is ArmState.HANGING  # the forearm down
 
 
+def test_default_reads_a_plumb_forearm_down_on_an_elbow_held_out_short_as_down():
+    # Down with the upper arm turned toward the camera: the elbow only half a shoulder width out,
+    # the forearm hanging 15° off plumb, the wrist 0.32 shoulder widths out (under min_hand_out).
+    down = right_arm(0.5 * SHOULDER_WIDTH_PX, 0.0, 0.7 * SHOULDER_WIDTH_PX, 165.0)
+    assert state(down, profile=DEFAULT) is ArmState.FOREARM_DOWN
+    assert state(down, profile=dataclasses.replace(DEFAULT, plumb_forearm_deg=None)) is ArmState.NONE
+    # A hand on the hip: the forearm slants 40° in to the waist.
+    assert state(right_arm(0.5 * SHOULDER_WIDTH_PX, 0.0, 0.7 * SHOULDER_WIDTH_PX, 140.0), profile=DEFAULT) is ArmState.NONE
+
+
+def test_default_reads_a_plumb_forearm_up_on_a_short_rising_upper_arm_as_up():
+    # Up seen from below, the upper arm turned toward the camera: short, it rises 45° in the
+    # image, and the elbow angle (145°) reads Straight, but the forearm stands 10° off plumb.
+    up = right_arm(0.6 * SHOULDER_WIDTH_PX, -45.0, 0.6 * SHOULDER_WIDTH_PX, -10.0)
+    assert state(up, profile=DEFAULT) is ArmState.FOREARM_UP
+    assert state(up, profile=dataclasses.replace(DEFAULT, turned_max_upper_arm=None)) is ArmState.OUT
+    # The whole upper arm in view: an arm held out and up, straight.
+    assert state(right_arm(SHOULDER_WIDTH_PX, -45.0, 0.6 * SHOULDER_WIDTH_PX, -10.0), profile=DEFAULT) is ArmState.OUT
+
+
 @pytest.mark.parametrize("joint", [Joint.NECK, Joint.R_SHOULDER, Joint.R_ELBOW, Joint.R_WRIST])
 def test_a_missing_joint_gives_none(joint):
     assert state(skeleton(right="forearm_up", unseen=(joint,))) is ArmState.NONE

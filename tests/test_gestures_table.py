@@ -41,7 +41,10 @@ def test_each_frontal_gesture(name, profile):
     assert view is View.FRONT
     assert classifier(profile).classify(sk, view) == name
     assert classifier(profile).classify(sk, View.AMBIGUOUS) == name  # e.g. seen from behind
-    assert classifier(profile).classify(sk, View.SIDE) is None  # frontal gestures need a non-side view
+    # A side view reads frontal gestures only by the default profile, and then only both arms
+    # raised, the hands over the head.
+    in_profile = name if (profile, name) == ("default", "Cheese") else None
+    assert classifier(profile).classify(sk, View.SIDE) == in_profile
 
 
 @pytest.mark.parametrize("profile", list(PROFILES))

@@ -77,20 +77,41 @@ def outward(point: Point, shoulder: Point, neck: Point) -> float:
     return (point[0] - shoulder[0]) * math.copysign(1.0, away) if away != 0.0 else math.nan
 
 
+def upper_arm_beta(points: list[Point], side: ArmSide) -> float:
+    """β: the upper arm's angle to the shoulder line at the shoulder (NaN where unseen)."""
+    shoulder, elbow = points[side.joints[0]], points[side.joints[1]]
+    return angle_deg(sub(elbow, shoulder), sub(points[Joint.NECK], shoulder))
+
+
 def classify_arm(points: list[Point], side: ArmSide, profile: GestureProfile) -> ArmState:
     """The arm state from the 18 points, NaN where a joint is unseen or too weak."""
     s_idx, e_idx, w_idx = side.joints
     shoulder, elbow, wrist, neck = points[s_idx], points[e_idx], points[w_idx], points[Joint.NECK]
-    beta = angle_deg(sub(elbow, shoulder), sub(neck, shoulder))
+    beta = upper_arm_beta(points, side)
     if math.isnan(beta):
         return ArmState.NONE
     # The neck is the shoulders' midpoint, so this is the shoulder width even when one is unseen.
     shoulder_width = 2.0 * norm(sub(shoulder, neck))
     state = arm_shape(shoulder, elbow, wrist, beta, shoulder_width, profile)
-    hand_out = {ArmState.FOREARM_UP: profile.min_hand_up_out, ArmState.FOREARM_DOWN: profile.min_hand_out}.get(state)
+    hand_out = least_hand_out(state, shoulder, elbow, wrist, shoulder_width, profile)
     if hand_out is not None and outward(wrist, shoulder, neck) < hand_out * shoulder_width:
         return ArmState.NONE  # a hand on the hip, at the ear, behind the head
     return state
+
+
+def least_hand_out(state: ArmState, shoulder: Point, elbow: Point, wrist: Point, shoulder_width: float,
+                   profile: GestureProfile) -> float | None:
+    """How far outside its shoulder the wrist of this state must be, in shoulder widths (None: any).
+    A hand on the hip slants the forearm in to the waist: a forearm down bent square at the elbow
+    and hanging plumb is an elbow held out whose reach the camera foreshortens."""
+    if state is ArmState.FOREARM_UP:
+        return profile.min_hand_up_out
+    if state is not ArmState.FOREARM_DOWN:
+        return None
+    forearm = sub(wrist, elbow)
+    bent = angle_class(angle_deg(forearm, sub(shoulder, elbow)), profile) is AngleClass.PERPENDICULAR
+    plumb = plumb_forearm(forearm, shoulder_width, profile) is ArmState.FOREARM_DOWN
+    return profile.min_hand_up_out if bent and plumb else profile.min_hand_out
 
 
 def arm_shape(shoulder: Point, elbow: Point, wrist: Point, beta: float, shoulder_width: float,
@@ -115,8 +136,13 @@ def arm_shape(shoulder: Point, elbow: Point, wrist: Point, beta: float, shoulder
         return ArmState.NONE
     elbow_class = angle_class(angle_deg(forearm, sub(shoulder, elbow)), profile)
     if elbow_class is AngleClass.STRAIGHT:
-        down = upright_forearm(forearm, shoulder_width, profile) is ArmState.FOREARM_DOWN
-        return ArmState.FOREARM_DOWN if down else ArmState.OUT
+        if upright_forearm(forearm, shoulder_width, profile) is ArmState.FOREARM_DOWN:
+            return ArmState.FOREARM_DOWN
+        # An upper arm held level toward a camera below rises in the image; its forearm stays plumb.
+        short = profile.turned_max_upper_arm
+        turned = short is not None and norm(sub(elbow, shoulder)) < short * shoulder_width
+        plumb_up = plumb_forearm(forearm, shoulder_width, profile) is ArmState.FOREARM_UP
+        return ArmState.FOREARM_UP if turned and plumb_up else ArmState.OUT
     if elbow_class is not AngleClass.PERPENDICULAR:
         # An upper arm turned toward the camera swings in the image and takes the elbow angle with it.
         return upright_forearm(forearm, shoulder_width, profile)
@@ -126,9 +152,18 @@ def arm_shape(shoulder: Point, elbow: Point, wrist: Point, beta: float, shoulder
 
 
 def upright_forearm(forearm: Point, shoulder_width: float, profile: GestureProfile) -> ArmState:
-    """FOREARM_UP (DOWN) for a forearm within profile.upright_forearm_deg of straight up (down) in
-    the image and not itself seen end-on; NONE otherwise, and always with the rule off."""
-    limit = profile.upright_forearm_deg
+    """forearm_vertical within profile.upright_forearm_deg."""
+    return forearm_vertical(forearm, shoulder_width, profile, profile.upright_forearm_deg)
+
+
+def plumb_forearm(forearm: Point, shoulder_width: float, profile: GestureProfile) -> ArmState:
+    """forearm_vertical within profile.plumb_forearm_deg."""
+    return forearm_vertical(forearm, shoulder_width, profile, profile.plumb_forearm_deg)
+
+
+def forearm_vertical(forearm: Point, shoulder_width: float, profile: GestureProfile, limit: float | None) -> ArmState:
+    """FOREARM_UP (DOWN) for a forearm within `limit` of straight up (down) in the image and not
+    itself seen end-on; NONE otherwise, and always with the rule off (None)."""
     if limit is None or norm(forearm) < profile.min_upper_arm_ratio * shoulder_width:
         return ArmState.NONE
     tilt = angle_deg(forearm, IMAGE_UP)

@@ -7,15 +7,17 @@ from dataclasses import dataclass
 
 from pose2drone.config import GestureProfile
 from pose2drone.gestures.arm_depth import classify_arm_3d, held_ahead_3d
-from pose2drone.gestures.arm_state import AngleClass, ArmSide, ArmState, angle_class, classify_arm, in_interval
+from pose2drone.gestures.arm_state import (AngleClass, ArmSide, ArmState, angle_class, classify_arm, in_interval,
+                                           upper_arm_beta)
 from pose2drone.gestures.geometry import IMAGE_DOWN, Point, Point3, angle_deg, norm, sub, trusted_points, trusted_points_3d
 from pose2drone.gestures.table import GestureTable
 from pose2drone.types import Joint, Skeleton, View
 
 # What the 2D rules read of an arm turned toward the camera: no state (the upper arm end-on) or
-# hanging (an upper arm level toward a camera above runs down the image). Any other state stands as
-# the image shows it: its x and y are far surer than an estimated depth (BlazePose's z on the
-# development photos reads straight arms held out as bent or hanging).
+# hanging (an upper arm level toward a camera above runs down the image). Any other state (but a
+# raised one leaning out: GestureClassifier._foreshortened) stands as the image shows it: its x
+# and y are far surer than an estimated depth (BlazePose's z on the development photos reads
+# straight arms held out as bent or hanging).
 FORESHORTENED_READINGS = (ArmState.NONE, ArmState.HANGING)
 
 
@@ -95,10 +97,19 @@ class GestureClassifier:
         """By the 2D rules, where depth (if any) rereads the states foreshortening makes of others;
         a state the depth finds none of stays: it adds states, never takes one away."""
         flat = classify_arm(points, side, self.profile)
-        if points_3d is None or flat not in FORESHORTENED_READINGS:
+        if points_3d is None or not self._foreshortened(points, side, flat):
             return flat
         state = classify_arm_3d(points_3d, side, self.profile)
         return flat if state in (None, ArmState.NONE) else state
+
+    def _foreshortened(self, points: list[Point], side: ArmSide, flat: ArmState) -> bool:
+        """A state foreshortening may have made of another: FORESHORTENED_READINGS, and raised with
+        the upper arm leaning out past profile.depth_raised_min_beta_deg from the shoulder line (one
+        held out level toward a camera below rises in the image)."""
+        if flat in FORESHORTENED_READINGS:
+            return True
+        least = self.profile.depth_raised_min_beta_deg
+        return flat is ArmState.RAISED and least is not None and upper_arm_beta(points, side) > least
 
     def classify(self, skeleton: Skeleton, view: View) -> str | None:
         return self.read(skeleton, view).gesture
@@ -114,10 +125,24 @@ class GestureClassifier:
         if down is not None and angle_deg(down, IMAGE_DOWN) > self.profile.upright_max_tilt_deg:
             return None  # lying, bending, push-ups: arms then mean nothing
         if view is View.SIDE or (view is View.AMBIGUOUS and self._side_from_above(points)):
-            return self._side_gesture(points, points_3d, IMAGE_DOWN if down is None else down)  # no hips: upright
+            side = self._side_gesture(points, points_3d, IMAGE_DOWN if down is None else down)  # no hips: upright
+            return side if side is not None else self._raised_in_profile(points)
         if down is not None and norm(down) < self.profile.min_torso_ratio * shoulder_width(points):
             return None  # a torso seen end-on: lying towards the camera, bowing
         return self.table.frontal.get(arms)
+
+    def _raised_in_profile(self, points: list[Point]) -> str | None:
+        """The frontal gesture of both arms raised, where the view reads side and no side gesture
+        does: both wrists at least profile.side_view_hands_over nose-to-neck lengths above their
+        shoulders, over the head. The arm states lean on the shoulder line, which a side view
+        shortens to noise (one arm raised then reads out, a T-pose's arms end-on raised); the
+        hands' height does not, and a side gesture's other arm hangs."""
+        least = self.profile.side_view_hands_over
+        if least is None:
+            return None
+        rise = least * norm(sub(points[Joint.NOSE], points[Joint.NECK]))
+        over = all(points[s][1] - points[w][1] >= rise for s, _, w in (side.joints for side in ArmSide))
+        return self.table.frontal.get((ArmState.RAISED, ArmState.RAISED)) if over else None
 
     def _side_from_above(self, points: list[Point]) -> bool:
         """A profile seen from above or below: the shoulders close across the image."""
@@ -138,12 +163,17 @@ class GestureClassifier:
     def _points_ahead(self, points: list[Point], points_3d: list[Point3] | None, side: ArmSide, torso: Point,
                       facing: float) -> bool:
         s, e, w = (points[j] for j in side.joints)
-        if norm(sub(w, s)) < self.profile.min_side_arm_ratio * norm(sub(points[Joint.NOSE], points[Joint.NECK])):
+        length, nose_neck = norm(sub(w, s)), norm(sub(points[Joint.NOSE], points[Joint.NECK]))
+        least = self.profile.depth_min_side_arm_ratio if points_3d is not None else None
+        if length < (self.profile.min_side_arm_ratio if least is None else least) * nose_neck:
             return False  # seen end-on: pointing at the camera, not ahead
         if angle_class(angle_deg(sub(w, e), sub(s, e)), self.profile) is not AngleClass.STRAIGHT:
             return False
-        square = in_interval(angle_deg(sub(e, s), torso), self.profile.side_torso_deg)
-        # Depth adds the 3D reading where the image's fails (an arm turned toward a camera above or below).
+        # Only the image's reading where it shows the arm whole; depth adds the 3D one where that
+        # fails or the arm is turned toward the camera (shortened, or run up or down the image by
+        # a camera above or below).
+        whole = length >= self.profile.min_side_arm_ratio * nose_neck
+        square = whole and in_interval(angle_deg(sub(e, s), torso), self.profile.side_torso_deg)
         if not (square or (points_3d is not None and held_ahead_3d(points_3d, side, self.profile))):
             return False
         return math.copysign(1.0, w[0] - s[0]) == facing
