@@ -343,10 +343,12 @@ class LooseGestureProfile(GestureProfile):
       forearm leaning in, the wrist 0.29-0.35 out (BlazePose skeletons of the Up photos, varied
       as pose2drone/eval/gestures/variations.py does: the 0.35 gate lost 8% of them that the
       paper's rules kept);
-    - the torso within 30° of upright, and at least 0.8 shoulder widths long (standing: ~1.35
+    - the torso within 30° of upright, and at least 0.7 shoulder widths long (standing: ~1.35
       synthetic, 1.4-1.8 on the photos; lying towards the camera foreshortens it below; a drone
-      up to 40° above or below the shoulders shortens it to ~1.0, 1st percentile 0.89: one
-      shoulder width lost Cheese 10% of those views, 0.8 none of the no-gesture figures);
+      up to 40° above or below the shoulders shortens it to ~1.0, 1st percentile 0.86, least
+      0.77 of 18,000 foreshortened gestures, seeds 0-4: one shoulder width lost Cheese 10% of
+      those views, 0.8 lost 5-16 gestures of 3,600 a seed; under 0.8 squatting, bending, lying
+      and push-ups read no gesture all the same, the tilt and the arms keep them out);
     - limbs seen end-on (pointing at the camera) do not count: an upper arm under 0.4 shoulder
       widths (face on ~0.85), a side arm under 2 nose-to-neck lengths (in profile ~3); but an
       upper arm end-on with a forearm upright (within 30° of the image's vertical) and at least
@@ -417,7 +419,7 @@ class LooseGestureProfile(GestureProfile):
     side_torso_deg: tuple[float, ...] = setting((50.0, 130.0), ANGLES)
     upright_max_tilt_deg: float = setting(30.0, between(0, 180))
     min_upper_arm_ratio: float = setting(0.4, NOT_NEGATIVE)
-    min_torso_ratio: float = setting(0.8, NOT_NEGATIVE)
+    min_torso_ratio: float = setting(0.7, NOT_NEGATIVE)
     min_side_arm_ratio: float = setting(2.0, NOT_NEGATIVE)
     min_hand_out: float | None = setting(0.35, NOT_NEGATIVE)
     min_hand_up_out: float | None = setting(0.1, NOT_NEGATIVE)

@@ -112,7 +112,8 @@ def with_torso(sk: Skeleton, shoulder_widths: float) -> Skeleton:
 def test_the_default_takes_a_torso_seen_from_above_but_not_one_end_on():
     cheese = skeleton(right="raised", left="raised")
     assert classifier().classify(with_torso(cheese, 0.85), View.FRONT) == "Cheese"  # from 40° above: ~1.0
-    assert classifier().classify(with_torso(cheese, 0.75), View.FRONT) is None  # lying towards the camera
+    assert classifier().classify(with_torso(cheese, 0.75), View.FRONT) == "Cheese"  # the least seen: 0.77
+    assert classifier().classify(with_torso(cheese, 0.65), View.FRONT) is None  # lying towards the camera
 
 
 @pytest.mark.parametrize("profile", list(PROFILES))
