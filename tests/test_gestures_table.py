@@ -41,7 +41,10 @@ def test_each_frontal_gesture(name, profile):
     assert view is View.FRONT
     assert classifier(profile).classify(sk, view) == name
     assert classifier(profile).classify(sk, View.AMBIGUOUS) == name  # e.g. seen from behind
-    assert classifier(profile).classify(sk, View.SIDE) is None  # frontal gestures need a non-side view
+    # A side view reads frontal gestures only by the default profile, and then only both arms
+    # raised, the hands over the head.
+    in_profile = name if (profile, name) == ("default", "Cheese") else None
+    assert classifier(profile).classify(sk, View.SIDE) == in_profile
 
 
 @pytest.mark.parametrize("profile", list(PROFILES))
@@ -109,7 +112,8 @@ def with_torso(sk: Skeleton, shoulder_widths: float) -> Skeleton:
 def test_the_default_takes_a_torso_seen_from_above_but_not_one_end_on():
     cheese = skeleton(right="raised", left="raised")
     assert classifier().classify(with_torso(cheese, 0.85), View.FRONT) == "Cheese"  # from 40° above: ~1.0
-    assert classifier().classify(with_torso(cheese, 0.75), View.FRONT) is None  # lying towards the camera
+    assert classifier().classify(with_torso(cheese, 0.75), View.FRONT) == "Cheese"  # the least seen: 0.77
+    assert classifier().classify(with_torso(cheese, 0.65), View.FRONT) is None  # lying towards the camera
 
 
 @pytest.mark.parametrize("profile", list(PROFILES))
