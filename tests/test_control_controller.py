@@ -102,6 +102,21 @@ def test_a_gesture_seen_late_still_flies_its_whole_amount() -> None:
     assert late.climbed_m == pytest.approx(prompt.climbed_m, rel=0.01)
 
 
+
+@pytest.mark.parametrize("late_s", [0.12, 0.2, 0.3])
+def test_a_climb_ticked_unevenly_still_flies_its_whole_amount(late_s: float) -> None:
+    """A loaded machine's control loop: every fourth tick comes late_s after the one before. The
+    vehicle holds each rate until the next tick, so the climb is each rate times that time."""
+    loop, t, times, outputs = loop_in(Mode.GESTURE), 0.0, [], []
+    for k in range(150):
+        t += late_s if k % 4 == 3 else DT
+        gesture = GestureEvent("Up", t) if k == 30 else None
+        outputs.append(loop.decide(t, Observation(t, 0.0, 0.0, 200.0, gesture, gesture and "Up"), [], FLYING))
+        times.append(t)
+    assert [o.started for o in outputs if o.started] == ["Up"]
+    climbed = sum(o.setpoint.up * (b - a) for o, a, b in zip(outputs, times, times[1:]))
+    assert climbed == pytest.approx(Config().maneuvers.move_cm / 100.0, rel=0.03)
+
 def test_a_gesture_held_on_counts_once_however_far_apart_a_slow_camera_spaces_its_events() -> None:
     loop = Driver(Mode.GESTURE)
     loop.run(1.0)

@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 from pose2drone.config import CameraProfile, Config
 from pose2drone.control.follow import FaceFollower
-from pose2drone.control.maneuvers import PHOTO_ACTION, RECORD_ACTION, Maneuver, ManeuverPlanner
+from pose2drone.control.maneuvers import PHOTO_ACTION, RECORD_ACTION, Maneuver, ManeuverPlanner, ProfileTracker
 from pose2drone.control.modes import Command, Key, Mode, ModeMachine
 from pose2drone.control.smoother import MeasurementFilter, SetpointSmoother
 from pose2drone.control.user_speed import UserSpeedEstimator
@@ -45,11 +45,7 @@ class Controller:
         self.user_speed = UserSpeedEstimator(config.follow.feed_forward)
         self.smoother = SetpointSmoother(config.smoother)
         self.maneuver: Maneuver | None = None
-        # The maneuver's own clock (None: not flown yet): its first tick flies the profile from its
-        # start, however late the gesture's frame was perceived, and it runs on only across ticks
-        # whose setpoint the supervisor let out, so neither the latency nor a hover (stale
-        # perception) eats into its amount.
-        self._maneuver_t: float | None = None
+        self._progress: ProfileTracker | None = None  # the maneuver's (maneuvers.py)
         self._last_flown = True
         self._cooldown_until = -math.inf
         self._last_gesture: tuple[str, float] | None = None
@@ -75,7 +71,11 @@ class Controller:
             self.follower.forget()
             self.maneuver = None
         self._dt = dt
-        return Intent(self.smoother.smooth(self._raw_setpoint(t, dt)), self.modes.mode, command, photo, record,
+        raw = self._raw_setpoint(t, dt)
+        setpoint = self.smoother.smooth(raw)
+        if self.maneuver is not None:
+            setpoint = self.maneuver.own_axes(setpoint, raw)
+        return Intent(setpoint, self.modes.mode, command, photo, record,
                       started, self.maneuver.name if self.maneuver else None, self._perception_t,
                       self._user_t if self._user_t is not None else self._engaged_t)
 
@@ -84,6 +84,8 @@ class Controller:
         account for the drone's own motion with it, not with what was asked. held: it hovered
         instead (the maneuver in progress waits)."""
         self._last_flown = not held
+        if self.maneuver is not None and self._progress is not None:
+            self._progress.flew(0.0 if held else self.maneuver.rate_of(setpoint))
         self.follower.note_own_yaw(setpoint.yaw_rate_dps, self._dt)
         self.user_speed.note_own_forward(setpoint.forward, setpoint.t)
 
@@ -153,7 +155,7 @@ class Controller:
         self.maneuver = self.planner.plan(name, t, distance_cm / 100.0, taught_action)
         if self.maneuver is None:
             return None, None
-        self._maneuver_t, self._last_flown = None, True
+        self._progress, self._last_flown = ProfileTracker(self.maneuver.profile), True
         self.follower.reset()
         return name, None
 
@@ -165,12 +167,10 @@ class Controller:
 
     def _raw_setpoint(self, t: float, dt: float) -> Setpoint:
         maneuver = self.maneuver
-        if maneuver is not None:
-            if self._last_flown:
-                self._maneuver_t = maneuver.start_t if self._maneuver_t is None else self._maneuver_t + dt
-            profile_t = maneuver.start_t if self._maneuver_t is None else self._maneuver_t
-            if not maneuver.done(profile_t):
-                planned = replace(maneuver.setpoint(profile_t), t=t)
+        if maneuver is not None and self._progress is not None:
+            rate = self._progress.step(dt, self._last_flown)
+            if rate is not None:
+                planned = maneuver.at_rate(rate, t)
                 if not maneuver.keeps_distance:
                     return planned
                 held = self._follow(t, dt)

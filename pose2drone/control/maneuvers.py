@@ -1,5 +1,6 @@
 """Gesture maneuvers as timed velocity profiles with raised-cosine ramps, so each ends exactly
-at its amount (the integral of the profile) without a jerk at either end."""
+at its amount (the integral of the profile) without a jerk at either end; ProfileTracker flies one
+to its amount however unevenly the control loop ticks."""
 
 from __future__ import annotations
 
@@ -46,6 +47,64 @@ class RampedProfile:
             return top
         return top * 0.5 * (1 + math.cos(math.pi * (t - r - self.plateau_s) / r))
 
+    def area(self, t: float) -> float:
+        """The integral of the rate from the start to t: the amount flown by then."""
+        r, top = self.ramp_s, self.top
+        t = min(max(t, 0.0), self.duration_s)
+
+        def ramp(x: float) -> float:  # the integral over the first x s of a ramp
+            return top * 0.5 * (x - r / math.pi * math.sin(math.pi * x / r)) if r > 0 else 0.0
+
+        if t < r:
+            return ramp(t)
+        if t < r + self.plateau_s:
+            return ramp(r) + top * (t - r)
+        return self.amount - ramp(self.duration_s - t)  # the ramp down mirrors the ramp up
+
+
+# How fast a shortfall (or excess) against the profile's integral is made up, and what is left of
+# one, as a share of the amount, when the profile has ended and the maneuver with it.
+TRACK_S = 0.25
+TRACK_TOLERANCE = 0.01
+
+
+class ProfileTracker:
+    """A maneuver's progress: the profile's own clock, which runs only across ticks the supervisor
+    let fly (neither the perception latency nor a hover eats into the amount), and the amount flown
+    so far: each tick's rate as the supervisor let it out (after the smoother) times the time to
+    the next tick, the time the vehicle held it. Each rate adds the shortfall against the
+    profile's integral, made up over TRACK_S, and never asks more than the rest of the amount
+    could take if the next tick came as late as the latest yet. Without this, a rate held past a
+    late tick on a loaded machine (0.3 s on a ramp) put a 40 cm climb 3-7 cm off, either way."""
+
+    def __init__(self, profile: RampedProfile) -> None:
+        self.profile = profile
+        self.t: float | None = None  # None before its first tick, which flies the profile from its start
+        self.flown = 0.0
+        self._held_rate = 0.0
+        self._longest_gap = 0.0
+
+    def flew(self, rate: float) -> None:
+        """The rate the supervisor let out at the last tick (0 where it hovered)."""
+        self._held_rate = rate
+
+    def step(self, dt: float, last_flown: bool) -> float | None:
+        """The rate for a tick dt after the last (last_flown: the supervisor let that one's rate
+        out); None once the amount is flown."""
+        if self.t is None:
+            self.t = 0.0
+        else:
+            self.flown += self._held_rate * dt
+            self.t += dt if last_flown else 0.0
+            self._longest_gap = max(self._longest_gap, dt)
+        amount = self.profile.amount
+        shortfall = self.profile.area(self.t) - self.flown
+        if self.t >= self.profile.duration_s and shortfall <= TRACK_TOLERANCE * amount:
+            return None
+        rate = self.profile.rate(self.t) + shortfall / max(TRACK_S, 2.0 * dt)
+        rest = (amount - self.flown) / self._longest_gap if self._longest_gap > 0 else self.profile.peak
+        return max(0.0, min(self.profile.peak, rest, rate))
+
 
 @dataclass(frozen=True)
 class Maneuver:
@@ -62,9 +121,26 @@ class Maneuver:
         return t - self.start_t >= self.profile.duration_s
 
     def setpoint(self, t: float) -> Setpoint:
-        rate = self.profile.rate(t - self.start_t)
+        return self.at_rate(self.profile.rate(t - self.start_t), t)
+
+    def at_rate(self, rate: float, t: float) -> Setpoint:
         f, r, u, y = (rate * k for k in self.direction)
         return Setpoint(f, r, u, y, t)
+
+    def own_axes(self, smoothed: Setpoint, planned: Setpoint) -> Setpoint:
+        """smoothed, but on the axes this maneuver drives as planned: its profile is smooth already,
+        and the smoother's lag would hold a rate on past a late tick, beyond the amount."""
+        axes = zip(_axes(smoothed), _axes(planned), self.direction)
+        f, r, u, y = (p if k else s for s, p, k in axes)
+        return Setpoint(f, r, u, y, smoothed.t)
+
+    def rate_of(self, setpoint: Setpoint) -> float:
+        """The profile rate a setpoint flies along this maneuver's direction (its projection)."""
+        return sum(a * k for a, k in zip(_axes(setpoint), self.direction)) / sum(k * k for k in self.direction)
+
+
+def _axes(setpoint: Setpoint) -> tuple[float, float, float, float]:
+    return setpoint.forward, setpoint.right, setpoint.up, setpoint.yaw_rate_dps
 
 
 # Linear moves in the drone's body frame, per unit of speed. The drone faces the user, so the
