@@ -300,6 +300,9 @@ class GestureProfile(Section):
     # (None = off): in profile the shoulder line gives the arms no angle, and a side gesture's
     # other arm hangs.
     side_view_hands_over: float | None = setting(None, NOT_NEGATIVE)
+    # A side gesture's other arm rests: its wrist within this of the torso's line from its
+    # shoulder in the image, where seen (None = any).
+    side_other_arm_deg: float | None = setting(None, between(0, 180))
     # With a depth per joint (BlazePose's), an arm the 2D rules read none, hanging or out is read
     # again in 3D against the body's axes (gestures/arm_depth.py; off: the 2D rules alone, as
     # without depth): an upper arm within depth_level_deg of level is level, above it raised,
@@ -320,6 +323,9 @@ class GestureProfile(Section):
     # error on a limb (two joints' depths) is depth_sigma torso lengths.
     depth_side_torso_deg: tuple[float, ...] = setting((60.0, 120.0), ANGLES)
     depth_ahead_deg: float = setting(20.0, between(0, 90))
+    # ... its window widened by this on the side of level the image denies (None: not; see
+    # arm_depth.square_window: stretched depth reads an arm turned toward the camera off level).
+    depth_side_turned_deg: float | None = setting(None, between(0, 90))
     # With depth, a side arm as short as this many nose-to-neck lengths counts where it is held
     # ahead in 3D: turned toward the camera, not pointing at it (None: min_side_arm_ratio).
     depth_min_side_arm_ratio: float | None = setting(None, NOT_NEGATIVE)
@@ -411,7 +417,22 @@ class LooseGestureProfile(GestureProfile):
       T-pose's arm in the image plane reads 14.5° there), and one as short as 1.5 nose-to-neck
       lengths in the image where it is held ahead in 3D: turned toward the camera, not pointing
       at it (Side-Left 11 -> 7; the image alone keeps 2, under which a T-pose's near arm in
-      profile read Side).
+      profile read Side);
+    - a side gesture's other arm rests: its wrist, where seen, within 35° of the torso's line
+      from its shoulder in the image (a hanging arm runs along the torso, from any camera:
+      synthetic side gestures at most 27°; a T-pose's other arm 79° and more, squatting and
+      sitting arms held forward 27-110°). That alone drops the false triggers, seeds 0-4, from
+      0.47/0.40/0.33/0.27/0.20% to 0.20/0.27/0.07/0.07/0.07%, and lets the 3D rules take a side
+      arm from 45° below level to 30° above (today 30° either way; real arms sag, the synthetic
+      ones up to 35° below) and held ahead from 10° off the shoulder line (15°), widened on the
+      side of level the image denies by 15° more: an arm turned toward a camera above runs down
+      the image while the stretched depth tilts the body's up toward the camera with it, reading
+      it raised (and from below lowered); a raised arm rises in the image from any camera, so a
+      raised one reaching up or one arm raised stays out. An Ambiguous view reads as Side with
+      the shoulders up to 0.45 nose-to-neck lengths across (0.4: side gestures turned off
+      profile by the drone's offset reach 0.52). Synthetic foreshortened, seeds 0-4, worst
+      misses of 300: Side-Left 16 -> 5, Side-Right 11 -> 7; false triggers 0.20/0.27/0.07/
+      0.07/0.13%; frontal gestures' figures unchanged.
     """
 
     straight_deg: tuple[float, ...] = setting((130.0, 230.0), ANGLES)
@@ -426,15 +447,18 @@ class LooseGestureProfile(GestureProfile):
     plumb_forearm_deg: float | None = setting(20.0, between(0, 90))
     max_hold_speed: float | None = setting(0.15, POSITIVE)
     complete_shoulders: bool = True
-    side_max_shoulder_dx: float | None = setting(0.4, NOT_NEGATIVE)
+    side_max_shoulder_dx: float | None = setting(0.45, NOT_NEGATIVE)
     side_view_hands_over: float | None = setting(2.0, NOT_NEGATIVE)
+    side_other_arm_deg: float | None = setting(35.0, between(0, 180))
     upright_forearm_deg: float | None = setting(30.0, between(0, 90))
     end_on_min_forearm: float | None = setting(0.75, NOT_NEGATIVE)
     turned_max_upper_arm: float | None = setting(0.8, NOT_NEGATIVE)
     depth_arms: bool = True
     depth_raised_min_beta_deg: float | None = setting(110.0, between(0, 180))
     depth_max_turn_deg: float = setting(85.0, between(0, 180))
-    depth_ahead_deg: float = setting(15.0, between(0, 90))
+    depth_side_torso_deg: tuple[float, ...] = setting((45.0, 120.0), ANGLES)
+    depth_ahead_deg: float = setting(10.0, between(0, 90))
+    depth_side_turned_deg: float | None = setting(15.0, between(0, 90))
     depth_min_side_arm_ratio: float | None = setting(1.5, NOT_NEGATIVE)
 
 

@@ -100,6 +100,32 @@ def test_a_side_arm_turned_toward_the_camera_counts_shortened_where_depth_holds_
     assert GestureClassifier(whole, TABLE, CONFIG.joint_min_confidence).classify(skeleton, View.SIDE) is None
 
 
+def side_from(elevation_deg: float, arm_elevation_deg: float, depth_stretch: float) -> Skeleton:
+    """Side-Right, the arm at `arm_elevation_deg` from hanging (90 level) swung 60° toward a camera
+    2 m away and `elevation_deg` above the shoulders, the depth exact but stretched."""
+    rng = np.random.default_rng(0)
+    body = BodyParams()
+    posture = gesture_posture(TABLE.entry("Side-Right"), rng, Variation(0.0, 0.0, 0.0))
+    arm = replace(posture.right_arm, elevation_deg=arm_elevation_deg)
+    posture = replace(posture, torso_pitch_deg=0.0, right_arm=turned(arm, -60.0))
+    views = ElevatedViews(distance_m=(2.0, 2.0), elevation_deg=(elevation_deg, elevation_deg), off_axis=0.0)
+    placement, camera = place_facing(body, side_heading_offset_deg(TABLE.entry("Side-Right")), rng, views)
+    noise = replace(EXACT, depth_scale=(depth_stretch, depth_stretch))
+    return observe(pose_person(body, posture, placement), camera, noise, rng)
+
+
+def test_a_side_arm_turned_toward_a_camera_above_counts_sagging_or_read_raised_by_stretched_depth():
+    # It runs down the image; a depth stretched 3 times tilts the body's up toward the camera and
+    # reads the level arm raised, past 30° off level; a sagging one reads past 30° low.
+    narrow = replace(CONFIG.default, depth_side_torso_deg=(60.0, 120.0), depth_side_turned_deg=None)
+    old = GestureClassifier(narrow, TABLE, CONFIG.joint_min_confidence)
+    for skeleton in (side_from(40.0, 90.0, 3.0), side_from(40.0, 70.0, 1.0)):
+        assert DEFAULT.classify(skeleton, View.SIDE) == "Side-Right"
+        assert old.classify(skeleton, View.SIDE) is None
+    # An arm raised 60° ahead rises in the image: the window widens only on the side it denies.
+    assert DEFAULT.classify(side_from(40.0, 150.0, 3.0), View.SIDE) is None
+
+
 def _arm(shoulder, elbow, wrist, side=ArmSide.RIGHT) -> list:
     """3D points (x right, y down, depth: smaller nearer), a shoulder width of 100."""
     points = [(math.nan,) * 3] * 18
@@ -136,7 +162,9 @@ def test_without_depth_or_hips_the_3d_reading_defers_to_the_2d_rules():
 def test_a_side_gestures_arm_in_3d_points_ahead_not_out_to_the_side_nor_down():
     ahead = _arm(None, (-50.0, 0.0, -90.0), (-50.0, 0.0, -160.0))
     assert held_ahead_3d(ahead, ArmSide.RIGHT, CONFIG.default)
-    t_pose = _arm(None, (-140.0, 0.0, 0.0), (-210.0, 0.0, 0.0))  # square to the torso as well
+    # Square to the torso as well, its limbs as long as the torso makes them (shorter, they would
+    # reach ~14° into depth: the side rules then ask the other arm to rest).
+    t_pose = _arm(None, (-147.5, 0.0, 0.0), (-224.0, 0.0, 0.0))
     hanging = _arm(None, (-50.0, 90.0, 0.0), (-50.0, 160.0, 0.0))
     bent = _arm(None, (-50.0, 0.0, -90.0), (-50.0, -70.0, -90.0))  # the forearm up
     assert not any(held_ahead_3d(p, ArmSide.RIGHT, CONFIG.default) for p in (t_pose, hanging, bent))

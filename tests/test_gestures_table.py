@@ -65,8 +65,8 @@ def side_from_above(across: float) -> Skeleton:
 
 
 def test_the_default_reads_a_side_gesture_seen_from_above():
-    nose_to_neck = float(np.hypot(30, 60))
-    close, apart = side_from_above(0.39 * nose_to_neck), side_from_above(0.41 * nose_to_neck)
+    nose_to_neck, limit = float(np.hypot(30, 60)), PROFILES["default"].side_max_shoulder_dx
+    close, apart = side_from_above((limit - 0.01) * nose_to_neck), side_from_above((limit + 0.01) * nose_to_neck)
     assert ViewEstimator(ViewConfig()).estimate(close) is View.AMBIGUOUS  # too far apart for Side, one ear
     assert classifier().classify(close, View.AMBIGUOUS) == "Side-Right"
     assert classifier().classify(apart, View.AMBIGUOUS) is None
@@ -83,6 +83,19 @@ def test_the_default_reads_a_side_gesture_seen_from_above():
 )
 def test_side_gesture_needs_a_straight_arm_square_to_the_torso(kwargs):
     assert classifier().classify(side_skeleton("right", True, **kwargs), View.SIDE) is None
+
+
+def test_a_side_gestures_other_arm_rests_a_t_poses_is_held_out():
+    # In profile a T-pose's near arm points ahead in the image too; its far arm, held out away
+    # from a camera above, runs up the image from its shoulder instead of hanging along the torso.
+    sk = side_skeleton("right", True)
+    xy = sk.xy.copy()
+    xy[Joint.L_ELBOW], xy[Joint.L_WRIST] = xy[Joint.L_SHOULDER] + (-10, -40), xy[Joint.L_SHOULDER] + (-20, -75)
+    t_pose = Skeleton(xy=xy, confidence=sk.confidence)
+    assert classifier().classify(t_pose, View.SIDE) is None
+    assert classifier("paper").classify(t_pose, View.SIDE) == "Side-Right"  # the paper asks nothing of it
+    hidden = Skeleton(xy=sk.xy, confidence=np.where(np.arange(len(xy)) == Joint.L_WRIST, 0.0, sk.confidence))
+    assert classifier().classify(hidden, View.SIDE) == "Side-Right"  # behind the body, as in profile it mostly is
 
 
 def test_side_gesture_points_where_the_face_points():

@@ -111,8 +111,19 @@ def held_ahead_3d(points: list[Point3], side: ArmSide, profile: GestureProfile) 
     if upper is None or forearm is None or bearing is None:
         return False
     straight = angle_class(180.0 - _angle_deg(forearm, upper), profile)  # the elbow's angle, 180 straight
-    square = in_interval(_angle_deg(upper, -up), profile.depth_side_torso_deg)
+    square = in_interval(_angle_deg(upper, -up), square_window(float((upper_v + forearm_v)[1]), profile))
     return straight is AngleClass.STRAIGHT and square and _angle_deg(bearing, outward) > profile.depth_ahead_deg
+
+
+def square_window(hand_drop_px: float, profile: GestureProfile) -> tuple[float, float]:
+    """profile.depth_side_torso_deg, its far end widened by profile.depth_side_turned_deg on the
+    side of level the image denies. An arm turned toward a camera above runs down the image, and
+    a depth stretched k times tilts the body's up toward that camera with it: the level arm reads
+    raised, by up to ~(k^2 - 1) sin e cos e (and lowered from below, where it runs up the image).
+    A raised arm rises in the image from any such camera, a lowered one drops."""
+    low, high = profile.depth_side_torso_deg
+    extra = profile.depth_side_turned_deg or 0.0
+    return (low, high + extra) if hand_drop_px > 0.0 else (low - extra, high)
 
 
 def classify_arm_3d(points: list[Point3], side: ArmSide, profile: GestureProfile) -> ArmState | None:

@@ -158,7 +158,18 @@ class GestureClassifier:
         side = {1.0: ArmSide.RIGHT, -1.0: ArmSide.LEFT}.get(facing)
         if side is None or side not in self.table.side or not self._points_ahead(points, points_3d, side, torso, facing):
             return None
-        return self.table.side[side]
+        return self.table.side[side] if self._other_arm_rests(points, side, torso) else None
+
+    def _other_arm_rests(self, points: list[Point], side: ArmSide, torso: Point) -> bool:
+        """The other arm's wrist within profile.side_other_arm_deg of the torso's line from its
+        shoulder, or unseen (hidden behind the body, as in profile it mostly is). A hanging arm
+        runs along the torso in 3D, so in the image too from any camera; a T-pose's other arm is
+        held out, a squatting, sitting or reaching person's other arm forward like the first."""
+        limit = self.profile.side_other_arm_deg
+        other = ArmSide.LEFT if side is ArmSide.RIGHT else ArmSide.RIGHT
+        shoulder, _, wrist = (points[j] for j in other.joints)
+        angle = angle_deg(sub(wrist, shoulder), torso)
+        return limit is None or math.isnan(angle) or angle <= limit
 
     def _points_ahead(self, points: list[Point], points_3d: list[Point3] | None, side: ArmSide, torso: Point,
                       facing: float) -> bool:
