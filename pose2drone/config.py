@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from pose2drone.config_fields import (ANGLES, BELOW_ONE, EXISTING_FILE_OR_EMPTY, EXISTING_FILES, FRACTION, INCREASING,
+from pose2drone.config_fields import (ANGLES, ASCENDING_ANGLES, BELOW_ONE, EXISTING_FILE_OR_EMPTY, EXISTING_FILES, FRACTION, INCREASING,
                                       NOT_NEGATIVE, PART, PORT, PORT_OR_ANY, POSITIVE, RULE, Rule, at_least, between,
                                       one_of, setting)
 from pose2drone.errors import UserError
@@ -324,6 +324,15 @@ class GestureProfile(Section):
     # ahead in 3D: turned toward the camera, not pointing at it (None: min_side_arm_ratio).
     depth_min_side_arm_ratio: float | None = setting(None, NOT_NEGATIVE)
     depth_sigma: float = setting(0.2, POSITIVE)
+    # An arm whose elbow is unseen takes its state from the hand's direction from the shoulder,
+    # in degrees from the image's up: raised under the first bound, forearm up under the second,
+    # out under the third, forearm down under the fourth (None = off: no state); and from its
+    # reach in shoulder widths: raised at least the first, forearm up under the second (a bent
+    # arm's), out at least that (a straight arm's). Only with the torso seen and at most
+    # unseen_elbow_max_torso shoulder widths long (the shoulders facing the camera).
+    unseen_elbow_sectors_deg: tuple[float, ...] | None = setting(None, ASCENDING_ANGLES)
+    unseen_elbow_reach: tuple[float, ...] | None = setting(None, INCREASING)
+    unseen_elbow_max_torso: float = setting(2.0, NOT_NEGATIVE)
 
 
 @dataclass(frozen=True)
@@ -411,7 +420,18 @@ class LooseGestureProfile(GestureProfile):
       T-pose's arm in the image plane reads 14.5° there), and one as short as 1.5 nose-to-neck
       lengths in the image where it is held ahead in 3D: turned toward the camera, not pointing
       at it (Side-Left 11 -> 7; the image alone keeps 2, under which a T-pose's near arm in
-      profile read Side).
+      profile read Side);
+    - an arm whose elbow is unseen (hidden behind the torso, or dropped) reads from where its hand
+      lies from the shoulder: within 20° of the image's up and at least 1 shoulder width over it
+      raised, up to 70° forearm up (nearer than 1.3: a square elbow reaches ~1.1, a straight arm
+      ~1.6), up to 115° out (1.3 and farther), up to 160° forearm down, the hand outside the
+      shoulder as above; only with the torso at most 2 shoulder widths long (face on ~1.35):
+      toward a profile the shoulder line shrinks and a T-pose's hand lies far out (without it, no-
+      gesture false triggers 0.47% -> 0.60%, seed 0). Foreshortened, seeds 0-4: misses with the
+      elbow unseen 59 -> 12, mean 0.980/0.979/0.976/0.979/0.978 -> 0.984/0.982/0.979/0.981/0.980;
+      standard 0.991/0.992/0.991/0.989/0.993 -> 0.993/0.994/0.993/0.994/0.995, false triggers
+      unchanged. An unseen wrist stays none: an upper arm held out holds out, forearm up and down
+      alike, and the table's one fit for the other arm (its out: Left) is a T-pose too.
     """
 
     straight_deg: tuple[float, ...] = setting((130.0, 230.0), ANGLES)
@@ -436,6 +456,8 @@ class LooseGestureProfile(GestureProfile):
     depth_max_turn_deg: float = setting(85.0, between(0, 180))
     depth_ahead_deg: float = setting(15.0, between(0, 90))
     depth_min_side_arm_ratio: float | None = setting(1.5, NOT_NEGATIVE)
+    unseen_elbow_sectors_deg: tuple[float, ...] | None = setting((20.0, 70.0, 115.0, 160.0), ASCENDING_ANGLES)
+    unseen_elbow_reach: tuple[float, ...] | None = setting((1.0, 1.3), INCREASING)
 
 
 @dataclass(frozen=True)

@@ -67,3 +67,5 @@ BELOW_ONE = Rule(lambda v: 0 <= v < 1, "must be >= 0 and < 1", 1)
 INCREASING = Rule(lambda v: len(v) >= 2 and v[0] > 0 and all(a < b for a, b in zip(v, v[1:])),
                   "must be two or more increasing values > 0", (2.0, 1.0))
 ANGLES = interval(0, 360)
+ASCENDING_ANGLES = Rule(lambda v: len(v) >= 2 and 0 <= v[0] and all(a < b for a, b in zip(v, v[1:])) and v[-1] <= 180,
+                        "must be two or more increasing angles within 0..180", (90.0, 45.0))

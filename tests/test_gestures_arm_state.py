@@ -4,7 +4,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from gesture_skeletons import ARM_SHAPES, skeleton
+from gesture_skeletons import ARM_SHAPES, NECK, skeleton
 
 from pose2drone.config import GestureConfig, GestureProfile
 from pose2drone.gestures.arm_state import ArmSide, ArmState, classify_arm, in_interval
@@ -204,6 +204,27 @@ def test_default_reads_a_plumb_forearm_up_on_a_short_rising_upper_arm_as_up():
 @pytest.mark.parametrize("joint", [Joint.NECK, Joint.R_SHOULDER, Joint.R_ELBOW, Joint.R_WRIST])
 def test_a_missing_joint_gives_none(joint):
     assert state(skeleton(right="forearm_up", unseen=(joint,))) is ArmState.NONE
+
+
+@pytest.mark.parametrize("name", ["out", "forearm_up", "forearm_down", "raised"])
+def test_default_reads_an_arm_with_its_elbow_unseen_from_the_hands_place(name):
+    """The elbow hidden behind the torso: where the hand lies from the shoulder still tells the
+    state; the paper's rules, which need the elbow's angle, read none."""
+    sk = skeleton(right=name, unseen=(Joint.R_ELBOW,))
+    assert state(sk, profile=DEFAULT) is ArmState(name) and state(sk) is ArmState.NONE
+
+
+def test_default_reads_no_state_for_an_unseen_elbow_where_the_hand_tells_none():
+    hanging = skeleton(right="hanging", unseen=(Joint.R_ELBOW,))
+    assert state(hanging, profile=DEFAULT) is ArmState.NONE
+    # A hand on the hip: down, but inside the shoulder.
+    on_hip = dict(beta=135.0, alpha=100.0, elbow_up=False, wrist_up=False)
+    assert state(skeleton(right=on_hip, unseen=(Joint.R_ELBOW,)), profile=DEFAULT) is ArmState.NONE
+    # A forearm up's hand seen from the side: the shoulders closed to a fifth of their width.
+    sk = skeleton(right="forearm_up", unseen=(Joint.R_ELBOW,))
+    xy = sk.xy.copy()
+    xy[:, 0] = NECK[0] + (xy[:, 0] - NECK[0]) * 0.2
+    assert state(Skeleton(xy=xy, confidence=sk.confidence), profile=DEFAULT) is ArmState.NONE
 
 
 def test_raised_and_hanging_need_no_wrist():

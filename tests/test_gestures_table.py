@@ -127,7 +127,8 @@ def test_no_gesture_pairs_stay_silent(profile):
 def test_missing_joint_gives_no_gesture(joint, profile):
     unseen = (joint,) if profile == "paper" or joint in (Joint.L_ELBOW, Joint.R_WRIST) else (joint, Joint.R_SHOULDER)
     sk = skeleton(right="forearm_up", left="forearm_up", unseen=unseen)  # the default puts back one of the shoulder line
-    assert classifier(profile).classify(sk, ViewEstimator(ViewConfig()).estimate(sk)) is None
+    expected = "Up" if profile == "default" and joint == Joint.L_ELBOW else None  # the default reads the hand's place
+    assert classifier(profile).classify(sk, ViewEstimator(ViewConfig()).estimate(sk)) == expected
 
 
 def test_nan_skeleton_gives_no_gesture_in_every_view():

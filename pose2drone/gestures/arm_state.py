@@ -6,7 +6,7 @@ import enum
 import math
 
 from pose2drone.config import GestureProfile
-from pose2drone.gestures.geometry import IMAGE_UP, Point, angle_deg, norm, sub
+from pose2drone.gestures.geometry import IMAGE_UP, Point, angle_deg, norm, sub, torso_down
 from pose2drone.types import Joint
 
 
@@ -87,16 +87,54 @@ def classify_arm(points: list[Point], side: ArmSide, profile: GestureProfile) ->
     """The arm state from the 18 points, NaN where a joint is unseen or too weak."""
     s_idx, e_idx, w_idx = side.joints
     shoulder, elbow, wrist, neck = points[s_idx], points[e_idx], points[w_idx], points[Joint.NECK]
-    beta = upper_arm_beta(points, side)
-    if math.isnan(beta):
-        return ArmState.NONE
     # The neck is the shoulders' midpoint, so this is the shoulder width even when one is unseen.
     shoulder_width = 2.0 * norm(sub(shoulder, neck))
+    beta = upper_arm_beta(points, side)
+    if math.isnan(beta):
+        return unseen_elbow_state(points, side, shoulder_width, profile)
     state = arm_shape(shoulder, elbow, wrist, beta, shoulder_width, profile)
     hand_out = least_hand_out(state, shoulder, elbow, wrist, shoulder_width, profile)
     if hand_out is not None and outward(wrist, shoulder, neck) < hand_out * shoulder_width:
         return ArmState.NONE  # a hand on the hip, at the ear, behind the head
     return state
+
+
+def unseen_elbow_state(points: list[Point], side: ArmSide, shoulder_width: float, profile: GestureProfile) -> ArmState:
+    """An arm whose elbow is unseen (behind the torso, or dropped), by where its hand lies from the
+    shoulder, in profile.unseen_elbow_sectors_deg from the image's up and in shoulder widths:
+    straight up and over the head raised; up and out forearm up, within a bent arm's reach; about
+    level out, beyond it (profile.unseen_elbow_reach: a square elbow reaches ~1.1, a straight arm
+    ~1.6); down and out forearm down; the hand outside the shoulder as with the elbow seen
+    (min_hand_up_out, min_hand_out). Only where the shoulders face the camera; NONE elsewhere, and
+    always with the rule off (None)."""
+    sectors, reaches = profile.unseen_elbow_sectors_deg, profile.unseen_elbow_reach
+    if sectors is None or reaches is None or not shoulders_face_camera(points, shoulder_width, profile):
+        return ArmState.NONE
+    shoulder, wrist, neck = points[side.joints[0]], points[side.joints[2]], points[Joint.NECK]
+    hand = sub(wrist, shoulder)
+    direction, reach = angle_deg(hand, IMAGE_UP), norm(hand) / shoulder_width
+    raised_max, up_max, out_max, down_max = sectors
+    over_head, straight = reaches
+    if direction < raised_max:
+        return ArmState.RAISED if reach >= over_head else ArmState.NONE
+    if direction < up_max:
+        state, least = (ArmState.FOREARM_UP if reach < straight else ArmState.NONE), profile.min_hand_up_out
+    elif direction < out_max:
+        state, least = (ArmState.OUT if reach >= straight else ArmState.NONE), profile.min_hand_out
+    elif direction < down_max:
+        state, least = ArmState.FOREARM_DOWN, profile.min_hand_out
+    else:
+        return ArmState.NONE
+    hand_out = outward(wrist, shoulder, neck) / shoulder_width
+    return state if least is None or hand_out >= least else ArmState.NONE
+
+
+def shoulders_face_camera(points: list[Point], shoulder_width: float, profile: GestureProfile) -> bool:
+    """The torso seen and at most profile.unseen_elbow_max_torso shoulder widths long: a hand's
+    place reads against the shoulder width only so (face on ~1.35; toward a profile the shoulder
+    line shrinks to nothing and every hand lies far out)."""
+    down = torso_down(points)
+    return down is not None and shoulder_width > 0 and norm(down) <= profile.unseen_elbow_max_torso * shoulder_width
 
 
 def least_hand_out(state: ArmState, shoulder: Point, elbow: Point, wrist: Point, shoulder_width: float,

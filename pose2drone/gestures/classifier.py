@@ -9,7 +9,8 @@ from pose2drone.config import GestureProfile
 from pose2drone.gestures.arm_depth import classify_arm_3d, held_ahead_3d
 from pose2drone.gestures.arm_state import (AngleClass, ArmSide, ArmState, angle_class, classify_arm, in_interval,
                                            upper_arm_beta)
-from pose2drone.gestures.geometry import IMAGE_DOWN, Point, Point3, angle_deg, norm, sub, trusted_points, trusted_points_3d
+from pose2drone.gestures.geometry import (IMAGE_DOWN, Point, Point3, angle_deg, norm, sub, torso_down, trusted_points,
+                                         trusted_points_3d)
 from pose2drone.gestures.table import GestureTable
 from pose2drone.types import Joint, Skeleton, View
 
@@ -19,15 +20,6 @@ from pose2drone.types import Joint, Skeleton, View
 # and y are far surer than an estimated depth (BlazePose's z on the development photos reads
 # straight arms held out as bent or hanging).
 FORESHORTENED_READINGS = (ArmState.NONE, ArmState.HANGING)
-
-
-def torso_down(points: list[Point]) -> Point | None:
-    """Neck to the mid-hip (or to the one hip seen); None without a neck or a hip."""
-    hips = [p for p in (points[Joint.R_HIP], points[Joint.L_HIP]) if not math.isnan(p[0])]
-    neck = points[Joint.NECK]
-    if not hips or math.isnan(neck[0]):
-        return None
-    return sum(p[0] for p in hips) / len(hips) - neck[0], sum(p[1] for p in hips) / len(hips) - neck[1]
 
 
 def with_shoulder_line(points: list[Point] | list[Point3]) -> list[Point] | list[Point3]:

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from pose2drone.types import Skeleton
+from pose2drone.types import Joint, Skeleton
 
 Point = tuple[float, float]
 Point3 = tuple[float, float, float]  # image x, y and the pose step's depth, all in pixels
@@ -45,3 +45,12 @@ def angle_deg(u: Point, v: Point) -> float:
         return math.nan
     cos = (u[0] * v[0] + u[1] * v[1]) / (nu * nv)
     return math.degrees(math.acos(max(-1.0, min(1.0, cos))))
+
+
+def torso_down(points: list[Point]) -> Point | None:
+    """Neck to the mid-hip (or to the one hip seen); None without a neck or a hip."""
+    hips = [p for p in (points[Joint.R_HIP], points[Joint.L_HIP]) if not math.isnan(p[0])]
+    neck = points[Joint.NECK]
+    if not hips or math.isnan(neck[0]):
+        return None
+    return sum(p[0] for p in hips) / len(hips) - neck[0], sum(p[1] for p in hips) / len(hips) - neck[1]
