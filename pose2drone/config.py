@@ -309,8 +309,22 @@ class GestureProfile(Section):
     # An arm the 2D rules read raised is read again so too where β exceeds this (None = never):
     # an upper arm held out level toward a camera below rises in the image, out of Straight.
     depth_raised_min_beta_deg: float | None = setting(None, between(0, 180))
+    # An arm the 2D rules read out is read again so too where its forearm runs within this of the
+    # image's vertical (None = never): a forearm bent up or down toward a camera above or below
+    # lines up with the upper arm in the image, while an arm held out level runs across it.
+    depth_out_upright_deg: float | None = setting(None, between(0, 90))
+    # ... or its elbow bent under this in the image (None = never), and one read forearm down
+    # with its elbow straighter than this (a forearm hanging upright from an arm held out
+    # toward a camera below reads forearm down in 2D).
+    depth_straight_elbow_deg: float | None = setting(None, between(0, 180))
     depth_level_deg: float = setting(45.0, between(0, 90))
+    # An upper arm up to this far below the hanging bound counts as level where its forearm
+    # points up (None = never): depth stretched along the camera's axis tilts the body's up.
+    depth_up_tilt_deg: float | None = setting(None, between(0, 90))
     depth_max_turn_deg: float = setting(80.0, between(0, 180))
+    # ... but an arm bent up or down counts turned up to this (None = depth_max_turn_deg): its
+    # forearm shows the state wherever the upper arm points.
+    depth_bent_max_turn_deg: float | None = setting(None, between(0, 180))
     # a level upper arm's forearm is up, on along the upper arm (out) or down, whichever it is
     # nearest, if within depth_forearm_deg of it;
     depth_forearm_deg: float = setting(60.0, between(0, 180))
@@ -411,7 +425,20 @@ class LooseGestureProfile(GestureProfile):
       T-pose's arm in the image plane reads 14.5° there), and one as short as 1.5 nose-to-neck
       lengths in the image where it is held ahead in 3D: turned toward the camera, not pointing
       at it (Side-Left 11 -> 7; the image alone keeps 2, under which a T-pose's near arm in
-      profile read Side).
+      profile read Side). Depth rereads out too where the forearm runs within 30° of the image's
+      vertical or the elbow bends under 150° there (a forearm bent up or down toward a camera
+      above or below lines up with its upper arm; an arm held out runs across the image, its
+      elbow at 165-180° on the photos), and forearm down where the elbow is straighter than 150°
+      (read so from a forearm hanging upright, as a straight arm held toward a camera below
+      shows). An upper arm read up to 20° past hanging with its forearm up is level: depth
+      stretched along the camera's axis tilts the body's up, and a hanging upper arm lifts its
+      forearm only folded to the shoulder (a push-up's arm reads 165°). A bent arm counts turned
+      up to 90° (straight ahead): its forearm shows the state wherever the upper arm points; a
+      straight one pointing at the camera stays none past 85°. Synthetic foreshortened, seeds
+      0-4, misses of 3,000 frontal gestures a seed, summed: 284 -> 239 (out upright) -> 224
+      (past hanging) -> 201 (bent out, straight down) -> 190 (bent arm turned 90°); worst seed:
+      Forward 11 -> 9, Up 10 -> 6, Backward 10 -> 5, Right 10 -> 9, Left 9 -> 8, Down 8 -> 7;
+      standard figures unchanged, false triggers 0.40% -> 0.33% at seed 1, the rest unchanged.
     """
 
     straight_deg: tuple[float, ...] = setting((130.0, 230.0), ANGLES)
@@ -433,7 +460,11 @@ class LooseGestureProfile(GestureProfile):
     turned_max_upper_arm: float | None = setting(0.8, NOT_NEGATIVE)
     depth_arms: bool = True
     depth_raised_min_beta_deg: float | None = setting(110.0, between(0, 180))
+    depth_out_upright_deg: float | None = setting(30.0, between(0, 90))
+    depth_straight_elbow_deg: float | None = setting(150.0, between(0, 180))
+    depth_up_tilt_deg: float | None = setting(20.0, between(0, 90))
     depth_max_turn_deg: float = setting(85.0, between(0, 180))
+    depth_bent_max_turn_deg: float | None = setting(90.0, between(0, 180))
     depth_ahead_deg: float = setting(15.0, between(0, 90))
     depth_min_side_arm_ratio: float | None = setting(1.5, NOT_NEGATIVE)
 

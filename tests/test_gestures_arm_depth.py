@@ -6,6 +6,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from gesture_skeletons import skeleton as gesture_skeleton
 
 from pose2drone.config import GestureConfig
 from pose2drone.gestures.arm_depth import classify_arm_3d, fused_limb, held_ahead_3d
@@ -19,6 +20,7 @@ from pose2drone.sim.kinematics import pose_person
 from pose2drone.sim.observe import ObservationNoise, observe
 from pose2drone.sim.scene import ElevatedViews, place_facing
 from pose2drone.types import Joint, Skeleton, View
+
 
 TABLE = GestureTable.load()
 CONFIG = GestureConfig()
@@ -111,12 +113,15 @@ def _arm(shoulder, elbow, wrist, side=ArmSide.RIGHT) -> list:
     return points
 
 
-def test_a_straight_arm_pointing_at_the_camera_is_no_state_one_turned_60_degrees_is_out():
+def test_a_straight_arm_pointing_at_the_camera_is_no_state_one_turned_60_degrees_is_out_a_bent_one_holds():
     at_camera = _arm(None, (-50.0, 0.0, -90.0), (-50.0, 0.0, -160.0))
     assert classify_arm_3d(at_camera, ArmSide.RIGHT, CONFIG.default) is ArmState.NONE
     c, s = math.cos(math.radians(60)), math.sin(math.radians(60))
     turned_out = _arm(None, (-50.0 - 90 * c, 0.0, -90 * s), (-50.0 - 160 * c, 0.0, -160 * s))
     assert classify_arm_3d(turned_out, ArmSide.RIGHT, CONFIG.default) is ArmState.OUT
+    # Bent, its forearm hanging: the forearm shows the state wherever the upper arm points.
+    bent_at_camera = _arm(None, (-55.0, 0.0, -90.0), (-55.0, 75.0, -90.0))
+    assert classify_arm_3d(bent_at_camera, ArmSide.RIGHT, CONFIG.default) is ArmState.FOREARM_DOWN
 
 
 def test_a_hand_on_the_hip_is_no_forearm_down_however_the_elbow_turns():
@@ -164,3 +169,40 @@ def test_a_skeleton_without_depth_keeps_none_and_unseen_joints_lose_theirs():
     conf[Joint.R_WRIST] = 0.0
     depth = Skeleton(xy, conf, depth=np.arange(18.0)).depth
     assert math.isnan(depth[Joint.R_WRIST]) and depth[Joint.L_WRIST] == Joint.L_WRIST and not depth.flags.writeable
+
+
+def test_a_forearm_bent_down_toward_a_camera_above_that_reads_out_is_read_again_in_3d():
+    # Backward from 40° above, the arms turned 40° toward the camera: the left forearm, bent down
+    # toward the camera, lines up with its upper arm in the image and reads out (Left).
+    skeleton = seen_from(40.0, "Backward", 40.0, EXACT, 0, Variation())
+    assert DEFAULT.read(without_depth(skeleton), View.FRONT).gesture == "Left"
+    assert DEFAULT.read(skeleton, View.FRONT).gesture == "Backward"
+    unread = replace(CONFIG.default, depth_out_upright_deg=None, depth_straight_elbow_deg=None)
+    assert GestureClassifier(unread, TABLE, CONFIG.joint_min_confidence).classify(skeleton, View.FRONT) == "Left"
+
+
+def test_an_arm_held_out_across_the_image_stays_out_whatever_its_depth_says():
+    # BlazePose's z on the development photos reads straight arms held out as bent or hanging: a
+    # misread depth of the hips tilts the body's up, and the right arm reads hanging in 3D.
+    flat = gesture_skeleton("out", "forearm_up")
+    depth = np.zeros(18)
+    depth[Joint.R_ELBOW], depth[Joint.R_WRIST] = 40.0, 80.0
+    depth[Joint.R_HIP] = depth[Joint.L_HIP] = 300.0
+    skeleton = Skeleton(flat.xy, flat.confidence, depth=depth)
+    assert classify_arm_3d(DEFAULT._points_3d(skeleton), ArmSide.RIGHT, CONFIG.default) is ArmState.HANGING
+    assert DEFAULT.read(skeleton, View.FRONT).gesture == "Right"
+
+
+def test_an_upper_arm_just_past_hanging_with_its_forearm_up_is_level_one_hanging_further_is_not():
+    # Depth stretched along the camera's axis tilts the body's up: an upper arm held level with
+    # its forearm up reads 45-65° below level (Up from 40° below, the arms turned 60°).
+    skeleton = seen_from(-40.0, "Up", 60.0, ObservationNoise(), 0, Variation())
+    assert DEFAULT.read(skeleton, View.FRONT).gesture == "Up"
+    untilted = replace(CONFIG.default, depth_up_tilt_deg=None)
+    assert GestureClassifier(untilted, TABLE, CONFIG.joint_min_confidence).classify(skeleton, View.FRONT) is None
+    # 143° from the body's up, the forearm up: level. 163° (a push-up's arm, its forearm folded
+    # back up by a misread depth): hanging.
+    tilted = _arm(None, (-80.0, 75.0, -30.0), (-80.0, 5.0, -50.0))
+    assert classify_arm_3d(tilted, ArmSide.RIGHT, CONFIG.default) is ArmState.FOREARM_UP
+    folded = _arm(None, (-60.0, 90.0, -10.0), (-60.0, 30.0, -50.0))
+    assert classify_arm_3d(folded, ArmSide.RIGHT, CONFIG.default) is ArmState.HANGING

@@ -128,16 +128,35 @@ def classify_arm_3d(points: list[Point3], side: ArmSide, profile: GestureProfile
     elevation = _angle_deg(upper, up)  # 0 straight up, 90 level, 180 hanging
     if elevation < 90.0 - profile.depth_level_deg:
         return ArmState.RAISED
-    if elevation > 90.0 + profile.depth_level_deg:
+    if elevation > 90.0 + profile.depth_level_deg and not tilted_level(elevation, forearm, up, profile):
         return ArmState.HANGING
     # A level upper arm's bearing around the body: out to the side, or pointing ahead (at the camera).
     bearing = _bearing(upper, up)
-    if bearing is None or _angle_deg(bearing, outward) > profile.depth_max_turn_deg:
+    turn = math.nan if bearing is None else _angle_deg(bearing, outward)
+    if not turn <= widest_turn_deg(profile):  # NaN: no bearing, the upper arm along the body's up
         return ArmState.NONE
     # The hand's place along the arm's own bearing, in shoulder widths: a hand on the hip or at the
     # ear rests inside the shoulder, a forearm held up or down on an arm out does not, however turned.
     hand_out = float((upper_v + forearm_v) @ bearing) / shoulder_width
-    return level_arm(upper, forearm, up, hand_out, profile)
+    state = level_arm(upper, forearm, up, hand_out, profile)
+    # A straight arm pointing at the camera shows no state; a bent one's forearm still runs up or down.
+    return ArmState.NONE if state is ArmState.OUT and turn > profile.depth_max_turn_deg else state
+
+
+def widest_turn_deg(profile: GestureProfile) -> float:
+    """How far from the shoulder line a level upper arm may point and still hold a state."""
+    bent = profile.depth_bent_max_turn_deg
+    return profile.depth_max_turn_deg if bent is None else max(bent, profile.depth_max_turn_deg)
+
+
+def tilted_level(elevation: float, forearm: np.ndarray, up: np.ndarray, profile: GestureProfile) -> bool:
+    """An upper arm read hanging, up to profile.depth_up_tilt_deg past the bound, whose forearm
+    points up (within profile.depth_forearm_deg of the body's up): one held level, the body's up
+    tilted by a depth stretched along the camera's axis (a camera above or below sees the torso
+    along it). A hanging upper arm lifts its forearm so only folded to the shoulder."""
+    tilt = profile.depth_up_tilt_deg
+    within = tilt is not None and elevation <= 90.0 + profile.depth_level_deg + tilt
+    return within and _angle_deg(forearm, up) <= profile.depth_forearm_deg
 
 
 def level_arm(upper: np.ndarray, forearm: np.ndarray, up: np.ndarray, hand_out: float,

@@ -15,9 +15,10 @@ from pose2drone.types import Joint, Skeleton, View
 
 # What the 2D rules read of an arm turned toward the camera: no state (the upper arm end-on) or
 # hanging (an upper arm level toward a camera above runs down the image). Any other state (but a
-# raised one leaning out: GestureClassifier._foreshortened) stands as the image shows it: its x
-# and y are far surer than an estimated depth (BlazePose's z on the development photos reads
-# straight arms held out as bent or hanging).
+# raised one leaning out, an out one upright or bent, a forearm down on a straight elbow:
+# GestureClassifier._foreshortened) stands as the image shows it: its x and y are far surer than
+# an estimated depth (BlazePose's z on the development photos reads straight arms held out as
+# bent or hanging).
 FORESHORTENED_READINGS = (ArmState.NONE, ArmState.HANGING)
 
 
@@ -45,6 +46,19 @@ def with_shoulder_line(points: list[Point] | list[Point3]) -> list[Point] | list
         seen = left if missing[0] else right
         completed[Joint.R_SHOULDER if missing[0] else Joint.L_SHOULDER] = tuple(2.0 * n - v for n, v in zip(neck, seen))
     return completed  # type: ignore[return-value]
+
+
+def image_elbow_deg(points: list[Point], side: ArmSide) -> float:
+    """The elbow's angle in the image, 180 straight (NaN where a joint is unseen)."""
+    shoulder, elbow, wrist = (points[j] for j in side.joints)
+    return angle_deg(sub(wrist, elbow), sub(shoulder, elbow))
+
+
+def forearm_off_vertical(points: list[Point], side: ArmSide) -> float:
+    """How far the forearm runs from the image's vertical, up or down: 0..90 (NaN where unseen)."""
+    _, elbow, wrist = (points[j] for j in side.joints)
+    tilt = angle_deg(sub(wrist, elbow), IMAGE_DOWN)
+    return min(tilt, 180.0 - tilt)
 
 
 def shoulder_width(points: list[Point]) -> float:
@@ -105,11 +119,32 @@ class GestureClassifier:
     def _foreshortened(self, points: list[Point], side: ArmSide, flat: ArmState) -> bool:
         """A state foreshortening may have made of another: FORESHORTENED_READINGS, and raised with
         the upper arm leaning out past profile.depth_raised_min_beta_deg from the shoulder line (one
-        held out level toward a camera below rises in the image)."""
+        held out level toward a camera below rises in the image); out or forearm down where the
+        image cannot tell them apart (_out_foreshortened, _down_foreshortened)."""
         if flat in FORESHORTENED_READINGS:
             return True
+        if flat is ArmState.OUT:
+            return self._out_foreshortened(points, side)
+        if flat is ArmState.FOREARM_DOWN:
+            return self._down_foreshortened(points, side)
         least = self.profile.depth_raised_min_beta_deg
         return flat is ArmState.RAISED and least is not None and upper_arm_beta(points, side) > least
+
+    def _out_foreshortened(self, points: list[Point], side: ArmSide) -> bool:
+        """Out with the forearm within profile.depth_out_upright_deg of the image's vertical, or
+        the elbow bent under profile.depth_straight_elbow_deg: a forearm bent up or down toward a
+        camera above or below lines up with its upper arm in the image, while an arm held out
+        level runs across the image, its elbow near straight (165-180° on the photos)."""
+        upright, straight = self.profile.depth_out_upright_deg, self.profile.depth_straight_elbow_deg
+        return ((upright is not None and forearm_off_vertical(points, side) < upright)
+                or (straight is not None and image_elbow_deg(points, side) < straight))
+
+    def _down_foreshortened(self, points: list[Point], side: ArmSide) -> bool:
+        """Forearm down with the elbow straight, past profile.depth_straight_elbow_deg: the 2D rules
+        read it so from a forearm hanging upright, which a straight arm held out toward a camera
+        below shows too."""
+        straight = self.profile.depth_straight_elbow_deg
+        return straight is not None and image_elbow_deg(points, side) > straight
 
     def classify(self, skeleton: Skeleton, view: View) -> str | None:
         return self.read(skeleton, view).gesture
