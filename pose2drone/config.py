@@ -279,6 +279,9 @@ class GestureProfile(Section):
     # The neck is the shoulders' midpoint: with one of the three unseen, take it from the other two
     # (a single dropped joint then costs no gesture).
     complete_shoulders: bool = False
+    # An unseen nose stands at the eyes' midpoint (or the one eye seen): just above it and ahead
+    # of the ears as it is, so the face's direction and the nose-to-neck scale still read.
+    nose_from_eyes: bool = False
     # A forearm within this of straight up (down) in the image is forearm_up (_down) where the elbow
     # angle falls in neither class, forearm_down where it reads Straight, and forearm_up where the
     # upper arm reads hanging (None = off): an upper arm turned toward the camera swings up or
@@ -303,6 +306,15 @@ class GestureProfile(Section):
     # A side gesture's other arm rests: its wrist within this of the torso's line from its
     # shoulder in the image, where seen (None = any).
     side_other_arm_deg: float | None = setting(None, between(0, 180))
+    # A side gesture's arm with its elbow unseen counts straight where its wrist lies at least
+    # this many nose-to-neck lengths from the shoulder, the line between them square to the torso
+    # (None = off: no side gesture).
+    side_unseen_elbow_reach: float | None = setting(None, NOT_NEGATIVE)
+    # An Ambiguous view whose arm states fit no frontal gesture reads a side gesture with the
+    # shoulders up to this many nose-to-neck lengths across (None = off), where its upper arm
+    # also points side_turned_ahead_deg from the shoulder line in 3D (without depth: never).
+    side_turned_max_shoulder_dx: float | None = setting(None, NOT_NEGATIVE)
+    side_turned_ahead_deg: tuple[float, ...] = setting((35.0, 135.0), ANGLES)
     # With a depth per joint (BlazePose's), an arm the 2D rules read none, hanging or out is read
     # again in 3D against the body's axes (gestures/arm_depth.py; off: the 2D rules alone, as
     # without depth): an upper arm within depth_level_deg of level is level, above it raised,
@@ -480,7 +492,19 @@ class LooseGestureProfile(GestureProfile):
       0-4, misses of 3,000 frontal gestures a seed, summed: 284 -> 239 (out upright) -> 224
       (past hanging) -> 201 (bent out, straight down) -> 190 (bent arm turned 90°); worst seed:
       Forward 11 -> 9, Up 10 -> 6, Backward 10 -> 5, Right 10 -> 9, Left 9 -> 8, Down 8 -> 7;
-      standard figures unchanged, false triggers 0.40% -> 0.33% at seed 1, the rest unchanged.
+      standard figures unchanged, false triggers 0.40% -> 0.33% at seed 1, the rest unchanged;
+    - side gestures turned toward the camera or half hidden: with depth a side arm as short as
+      1.25 nose-to-neck lengths counts (1.5; it must still be held ahead in 3D, and the other arm
+      rest); an unseen nose stands at the eyes' midpoint (the face's direction and scale then
+      still read); an arm with its elbow unseen counts straight reaching 3 nose-to-neck lengths,
+      its shoulder-to-wrist line square to the torso (in profile a straight arm reaches ~3-4.5, a
+      square elbow ~0.7 of that; 2.5 reads the same); and an Ambiguous view whose arms fit no
+      frontal gesture reads a side one with the shoulders up to 0.5 across, its upper arm 35-135°
+      from the shoulder line in 3D (the line shows there, so its bearing reads: a T-pose's arm
+      turned toward the camera reads 28-31°, one reaching across the body 141°; 0.55 adds a
+      forward reach, 1 false trigger at seed 1). Synthetic foreshortened, seeds 0-4, misses of
+      300: Side-Right 7/4/4/1/3 -> 3/2/2/0/3, Side-Left 4/2/3/5/5 -> 1/0/2/0/1; standard side
+      misses 4/2/3/1/3 -> 1/0/2/1/1; frontal figures and false triggers unchanged.
     """
 
     straight_deg: tuple[float, ...] = setting((130.0, 230.0), ANGLES)
@@ -495,9 +519,12 @@ class LooseGestureProfile(GestureProfile):
     plumb_forearm_deg: float | None = setting(20.0, between(0, 90))
     max_hold_speed: float | None = setting(0.15, POSITIVE)
     complete_shoulders: bool = True
+    nose_from_eyes: bool = True
     side_max_shoulder_dx: float | None = setting(0.45, NOT_NEGATIVE)
     side_view_hands_over: float | None = setting(2.0, NOT_NEGATIVE)
     side_other_arm_deg: float | None = setting(35.0, between(0, 180))
+    side_unseen_elbow_reach: float | None = setting(3.0, NOT_NEGATIVE)
+    side_turned_max_shoulder_dx: float | None = setting(0.5, NOT_NEGATIVE)
     upright_forearm_deg: float | None = setting(30.0, between(0, 90))
     end_on_min_forearm: float | None = setting(0.75, NOT_NEGATIVE)
     turned_max_upper_arm: float | None = setting(0.8, NOT_NEGATIVE)
@@ -511,7 +538,7 @@ class LooseGestureProfile(GestureProfile):
     depth_side_torso_deg: tuple[float, ...] = setting((45.0, 120.0), ANGLES)
     depth_ahead_deg: float = setting(10.0, between(0, 90))
     depth_side_turned_deg: float | None = setting(15.0, between(0, 90))
-    depth_min_side_arm_ratio: float | None = setting(1.5, NOT_NEGATIVE)
+    depth_min_side_arm_ratio: float | None = setting(1.25, NOT_NEGATIVE)
     unseen_elbow_sectors_deg: tuple[float, ...] | None = setting((20.0, 70.0, 115.0, 160.0), ASCENDING_ANGLES)
     unseen_elbow_reach: tuple[float, ...] | None = setting((1.0, 1.3), INCREASING)
 

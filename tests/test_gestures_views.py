@@ -18,7 +18,7 @@ from pose2drone.sim.kinematics import pose_person
 from pose2drone.sim.observe import ObservationNoise, observe
 from pose2drone.sim.posture import Posture
 from pose2drone.sim.scene import place_facing
-from pose2drone.types import Skeleton, View
+from pose2drone.types import Joint, Skeleton, View
 
 TABLE = GestureTable.load()
 CONFIG = GestureConfig()
@@ -56,3 +56,27 @@ def test_a_t_pose_in_profile_is_no_frontal_gesture(seed):
 @pytest.mark.parametrize("pointing, faces_right, name", [("right", True, "Side-Right"), ("left", False, "Side-Left")])
 def test_a_side_gesture_is_not_taken_over_by_a_frontal_one(pointing, faces_right, name):
     assert DEFAULT.classify(side_skeleton(pointing, faces_right), View.SIDE) == name
+
+
+def hidden(sk: Skeleton, joint: Joint) -> Skeleton:
+    confidence = sk.confidence.copy()
+    confidence[joint] = 0.0
+    return Skeleton(xy=sk.xy, confidence=confidence, depth=sk.depth)
+
+
+@pytest.mark.parametrize("name, heading, joint", [("Side-Right", 90.0, Joint.R_ELBOW), ("Side-Left", -90.0, Joint.L_ELBOW),
+                                                  ("Side-Right", 90.0, Joint.NOSE), ("Side-Left", -90.0, Joint.NOSE)])
+def test_a_side_gesture_reads_with_its_elbow_or_the_nose_unseen(name, heading, joint):
+    # The straight arm's reach stands in for the elbow, the eyes for the nose (the face's direction).
+    posture = gesture_posture(TABLE.entry(name), np.random.default_rng(0), Variation(0.0, 0.0, 0.0))
+    sk = hidden(in_profile(posture, heading), joint)
+    assert DEFAULT.classify(sk, VIEWS.estimate(sk)) == name
+    off = replace(CONFIG.default, side_unseen_elbow_reach=None, nose_from_eyes=False)
+    assert GestureClassifier(off, TABLE, CONFIG.joint_min_confidence).classify(sk, VIEWS.estimate(sk)) is None
+
+
+@pytest.mark.parametrize("pose", ["hands_on_hips", "arms_hanging", "phone_at_ear"])
+@pytest.mark.parametrize("heading, joint", [(90.0, Joint.R_ELBOW), (-90.0, Joint.L_ELBOW)])
+def test_an_everyday_arm_with_its_elbow_unseen_in_profile_is_no_side_gesture(pose, heading, joint):
+    sk = hidden(in_profile(EVERYDAY_POSES[pose](np.random.default_rng(0), BodyParams())(0.0), heading), joint)
+    assert DEFAULT.classify(sk, VIEWS.estimate(sk)) is None

@@ -115,6 +115,16 @@ def held_ahead_3d(points: list[Point3], side: ArmSide, profile: GestureProfile) 
     return straight is AngleClass.STRAIGHT and square and _angle_deg(bearing, outward) > profile.depth_ahead_deg
 
 
+def upper_arm_bearing_deg(points: list[Point3], side: ArmSide, profile: GestureProfile) -> float:
+    """How far the upper arm points around the body from this side's shoulder line: 0 out to the
+    side, 90 ahead or behind, 180 across the body; NaN where the joints lack depth or the upper
+    arm runs along the body's up."""
+    arm = arm_in_3d(points, side, profile)
+    upper = None if arm is None else _unit(arm[3])
+    bearing = None if upper is None else _bearing(upper, arm[0])
+    return math.nan if bearing is None else _angle_deg(bearing, arm[1])
+
+
 def square_window(hand_drop_px: float, profile: GestureProfile) -> tuple[float, float]:
     """profile.depth_side_torso_deg, its far end widened by profile.depth_side_turned_deg on the
     side of level the image denies. An arm turned toward a camera above runs down the image, and

@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass
 
 from pose2drone.config import GestureProfile
-from pose2drone.gestures.arm_depth import classify_arm_3d, held_ahead_3d
+from pose2drone.gestures.arm_depth import classify_arm_3d, held_ahead_3d, upper_arm_bearing_deg
 from pose2drone.gestures.arm_state import (AngleClass, ArmSide, ArmState, angle_class, classify_arm, in_interval,
                                            upper_arm_beta)
 from pose2drone.gestures.geometry import (IMAGE_DOWN, Point, Point3, angle_deg, norm, sub, torso_down, trusted_points,
@@ -40,6 +40,28 @@ def with_shoulder_line(points: list[Point] | list[Point3]) -> list[Point] | list
     return completed  # type: ignore[return-value]
 
 
+def with_nose(points: list[Point]) -> list[Point]:
+    """The points with an unseen nose put at the eyes' midpoint (or the one eye seen): just above
+    it, and ahead of the ears as it is; unchanged where the nose is seen or no eye is."""
+    eyes = [points[j] for j in (Joint.R_EYE, Joint.L_EYE) if not math.isnan(points[j][0])]
+    if not math.isnan(points[Joint.NOSE][0]) or not eyes:
+        return points
+    completed = list(points)
+    completed[Joint.NOSE] = (sum(e[0] for e in eyes) / len(eyes), sum(e[1] for e in eyes) / len(eyes))
+    return completed
+
+
+def nose_neck(points: list[Point]) -> float:
+    """The nose-to-neck length, the side rules' scale (NaN where either is unseen or they meet)."""
+    length = norm(sub(points[Joint.NOSE], points[Joint.NECK]))
+    return length if length > 0 else math.nan
+
+
+def shoulders_across(points: list[Point]) -> float:
+    """How far apart the shoulders lie across the image, in nose-to-neck lengths (NaN: unseen)."""
+    return abs(points[Joint.R_SHOULDER][0] - points[Joint.L_SHOULDER][0]) / nose_neck(points)
+
+
 def image_elbow_deg(points: list[Point], side: ArmSide) -> float:
     """The elbow's angle in the image, 180 straight (NaN where a joint is unseen)."""
     shoulder, elbow, wrist = (points[j] for j in side.joints)
@@ -68,6 +90,11 @@ def facing_sign(points: list[Point]) -> float:
     return 0.0
 
 
+def pointing_toward(shoulder: Point, wrist: Point, facing: float) -> bool:
+    """The hand lies from the shoulder on the side of the image the face points to."""
+    return math.copysign(1.0, wrist[0] - shoulder[0]) == facing
+
+
 @dataclass(frozen=True)
 class Reading:
     """One frame's gesture (None: none) and the arm states it was read from."""
@@ -88,6 +115,8 @@ class GestureClassifier:
 
     def _points(self, skeleton: Skeleton) -> list[Point]:
         points = trusted_points(skeleton, self.min_confidence)
+        if self.profile.nose_from_eyes:
+            points = with_nose(points)
         return with_shoulder_line(points) if self.profile.complete_shoulders else points  # type: ignore[return-value]
 
     def _points_3d(self, skeleton: Skeleton) -> list[Point3] | None:
@@ -151,12 +180,31 @@ class GestureClassifier:
         down = torso_down(points)
         if down is not None and angle_deg(down, IMAGE_DOWN) > self.profile.upright_max_tilt_deg:
             return None  # lying, bending, push-ups: arms then mean nothing
+        torso = IMAGE_DOWN if down is None else down  # no hips: upright
         if view is View.SIDE or (view is View.AMBIGUOUS and self._side_from_above(points)):
-            side = self._side_gesture(points, points_3d, IMAGE_DOWN if down is None else down)  # no hips: upright
+            side = self._side_gesture(points, points_3d, torso)
             return side if side is not None else self._raised_in_profile(points)
         if down is not None and norm(down) < self.profile.min_torso_ratio * shoulder_width(points):
             return None  # a torso seen end-on: lying towards the camera, bowing
-        return self.table.frontal.get(arms)
+        frontal = self.table.frontal.get(arms)
+        if frontal is None and view is View.AMBIGUOUS:
+            return self._side_turned_off_profile(points, points_3d, torso)
+        return frontal
+
+    def _side_turned_off_profile(self, points: list[Point], points_3d: list[Point3] | None,
+                                 torso: Point) -> str | None:
+        """A side gesture seen with the shoulders up to profile.side_turned_max_shoulder_dx apart
+        across the image (a profile turned toward the camera by the drone's offset), where its upper
+        arm points ahead in 3D, within profile.side_turned_ahead_deg of the shoulder line: the
+        shoulder line shows there, so its bearing reads, and tells the arm held ahead from a
+        T-pose's turned toward the camera (out to the side) and from one reaching across the body."""
+        most = self.profile.side_turned_max_shoulder_dx
+        if most is None or points_3d is None or not shoulders_across(points) <= most:
+            return None
+        gesture = self._side_gesture(points, points_3d, torso)
+        side = next((s for s, g in self.table.side.items() if g == gesture), None)
+        bearing = math.nan if side is None else upper_arm_bearing_deg(points_3d, side, self.profile)
+        return gesture if in_interval(bearing, self.profile.side_turned_ahead_deg) else None
 
     def _raised_in_profile(self, points: list[Point]) -> str | None:
         """The frontal gesture of both arms raised, where the view reads side and no side gesture
@@ -167,15 +215,14 @@ class GestureClassifier:
         least = self.profile.side_view_hands_over
         if least is None:
             return None
-        rise = least * norm(sub(points[Joint.NOSE], points[Joint.NECK]))
+        rise = least * nose_neck(points)
         over = all(points[s][1] - points[w][1] >= rise for s, _, w in (side.joints for side in ArmSide))
         return self.table.frontal.get((ArmState.RAISED, ArmState.RAISED)) if over else None
 
     def _side_from_above(self, points: list[Point]) -> bool:
         """A profile seen from above or below: the shoulders close across the image."""
         ratio = self.profile.side_max_shoulder_dx
-        across = abs(points[Joint.R_SHOULDER][0] - points[Joint.L_SHOULDER][0])
-        return ratio is not None and across <= ratio * norm(sub(points[Joint.NOSE], points[Joint.NECK]))
+        return ratio is not None and shoulders_across(points) <= ratio
 
     def _side_gesture(self, points: list[Point], points_3d: list[Point3] | None, torso: Point) -> str | None:
         """The near arm held straight, perpendicular to the torso, pointing where the face points.
@@ -201,17 +248,27 @@ class GestureClassifier:
     def _points_ahead(self, points: list[Point], points_3d: list[Point3] | None, side: ArmSide, torso: Point,
                       facing: float) -> bool:
         s, e, w = (points[j] for j in side.joints)
-        length, nose_neck = norm(sub(w, s)), norm(sub(points[Joint.NOSE], points[Joint.NECK]))
+        length, scale = norm(sub(w, s)), nose_neck(points)
+        if math.isnan(e[0]):
+            return self._reaches_ahead(s, w, length / scale, torso, facing)
         least = self.profile.depth_min_side_arm_ratio if points_3d is not None else None
-        if length < (self.profile.min_side_arm_ratio if least is None else least) * nose_neck:
+        if length < (self.profile.min_side_arm_ratio if least is None else least) * scale:
             return False  # seen end-on: pointing at the camera, not ahead
         if angle_class(angle_deg(sub(w, e), sub(s, e)), self.profile) is not AngleClass.STRAIGHT:
             return False
         # Only the image's reading where it shows the arm whole; depth adds the 3D one where that
         # fails or the arm is turned toward the camera (shortened, or run up or down the image by
         # a camera above or below).
-        whole = length >= self.profile.min_side_arm_ratio * nose_neck
+        whole = length >= self.profile.min_side_arm_ratio * scale
         square = whole and in_interval(angle_deg(sub(e, s), torso), self.profile.side_torso_deg)
         if not (square or (points_3d is not None and held_ahead_3d(points_3d, side, self.profile))):
             return False
-        return math.copysign(1.0, w[0] - s[0]) == facing
+        return pointing_toward(s, w, facing)
+
+    def _reaches_ahead(self, shoulder: Point, wrist: Point, reach: float, torso: Point, facing: float) -> bool:
+        """A side arm with its elbow unseen: the wrist at least profile.side_unseen_elbow_reach
+        nose-to-neck lengths out (a straight arm in profile reaches ~3-4.5, one bent square ~0.7 of
+        that), the shoulder-to-wrist line square to the torso, pointing where the face points."""
+        least = self.profile.side_unseen_elbow_reach
+        square = in_interval(angle_deg(sub(wrist, shoulder), torso), self.profile.side_torso_deg)
+        return least is not None and reach >= least and square and pointing_toward(shoulder, wrist, facing)
