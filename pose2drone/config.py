@@ -317,16 +317,17 @@ class GestureProfile(Section):
     # lines up with the upper arm in the image, while an arm held out level runs across it.
     depth_out_upright_deg: float | None = setting(None, between(0, 90))
     # ... or its elbow bent under this in the image (None = never), and one read forearm down
-    # with its elbow straighter than this (a forearm hanging upright from an arm held out
-    # toward a camera below reads forearm down in 2D).
+    # or up with its elbow straighter than this (a straight arm held out toward a camera above
+    # or below runs down or up the image, read in 2D as a forearm upright on a short upper arm).
     depth_straight_elbow_deg: float | None = setting(None, between(0, 180))
     depth_level_deg: float = setting(45.0, between(0, 90))
     # An upper arm up to this far below the hanging bound counts as level where its forearm
     # points up (None = never): depth stretched along the camera's axis tilts the body's up.
     depth_up_tilt_deg: float | None = setting(None, between(0, 90))
     depth_max_turn_deg: float = setting(80.0, between(0, 180))
-    # ... but an arm bent up or down counts turned up to this (None = depth_max_turn_deg): its
-    # forearm shows the state wherever the upper arm points.
+    # ... but an arm bent up or down, or a straight one the image shows longer than
+    # min_upper_arm_ratio (not end-on: the stretched depth overstates its turn), counts turned up
+    # to this (None = depth_max_turn_deg): its forearm shows the state wherever it points.
     depth_bent_max_turn_deg: float | None = setting(None, between(0, 180))
     # a level upper arm's forearm is up, on along the upper arm (out) or down, whichever it is
     # nearest, if within depth_forearm_deg of it;
@@ -480,7 +481,23 @@ class LooseGestureProfile(GestureProfile):
       0-4, misses of 3,000 frontal gestures a seed, summed: 284 -> 239 (out upright) -> 224
       (past hanging) -> 201 (bent out, straight down) -> 190 (bent arm turned 90°); worst seed:
       Forward 11 -> 9, Up 10 -> 6, Backward 10 -> 5, Right 10 -> 9, Left 9 -> 8, Down 8 -> 7;
-      standard figures unchanged, false triggers 0.40% -> 0.33% at seed 1, the rest unchanged.
+      standard figures unchanged, false triggers 0.40% -> 0.33% at seed 1, the rest unchanged;
+    - depth rereads forearm up too where the image's elbow is straighter than 150° (the 2D rules
+      read it so from a plumb forearm on a short upper arm, as a straight arm held out toward a
+      camera below shows); any level arm holds its state turned up to 100° from the shoulder
+      line (was 90°), but a straight one the image shows end-on, pointing at the camera, still
+      none past 85°: depth stretched k times along the camera's axis reads a
+      turn t toward it as atan(k tan t), a 75° turn (60° toward the camera and 15° of joint
+      play) 85° at k = 3, and its noise scatters that further (at 110° crossed arms, a push-up
+      and a bend false-trigger); and an arm with its elbow unseen reads from its hand with the
+      torso up to 2.3 shoulder widths long (the shoulders ~55° off the camera; unchanged false
+      triggers up to 3). Synthetic foreshortened, seeds 0-4, worst misses of 300: Forward 9 -> 8
+      (forearm up reread) -> 7 (turn) -> 6 (torso), Left 7 -> 6, Cw 4 -> 3, Video 4 -> 3; the
+      rest and the standard figures, false triggers included, unchanged. What is left there is
+      mostly an unseen wrist, which stays none: the synthetic one is nearly always a random drop
+      (not hidden behind the torso), so nothing in the frame tells out, forearm up and down
+      apart, and the table's completions from the other arm are two or three gestures, or a
+      T-pose's;
     """
 
     straight_deg: tuple[float, ...] = setting((130.0, 230.0), ANGLES)
@@ -507,13 +524,14 @@ class LooseGestureProfile(GestureProfile):
     depth_straight_elbow_deg: float | None = setting(150.0, between(0, 180))
     depth_up_tilt_deg: float | None = setting(20.0, between(0, 90))
     depth_max_turn_deg: float = setting(85.0, between(0, 180))
-    depth_bent_max_turn_deg: float | None = setting(90.0, between(0, 180))
+    depth_bent_max_turn_deg: float | None = setting(100.0, between(0, 180))
     depth_side_torso_deg: tuple[float, ...] = setting((45.0, 120.0), ANGLES)
     depth_ahead_deg: float = setting(10.0, between(0, 90))
     depth_side_turned_deg: float | None = setting(15.0, between(0, 90))
     depth_min_side_arm_ratio: float | None = setting(1.5, NOT_NEGATIVE)
     unseen_elbow_sectors_deg: tuple[float, ...] | None = setting((20.0, 70.0, 115.0, 160.0), ASCENDING_ANGLES)
     unseen_elbow_reach: tuple[float, ...] | None = setting((1.0, 1.3), INCREASING)
+    unseen_elbow_max_torso: float = setting(2.3, NOT_NEGATIVE)
 
 
 @dataclass(frozen=True)

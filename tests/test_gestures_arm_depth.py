@@ -234,3 +234,31 @@ def test_an_upper_arm_just_past_hanging_with_its_forearm_up_is_level_one_hanging
     assert classify_arm_3d(tilted, ArmSide.RIGHT, CONFIG.default) is ArmState.FOREARM_UP
     folded = _arm(None, (-60.0, 90.0, -10.0), (-60.0, 30.0, -50.0))
     assert classify_arm_3d(folded, ArmSide.RIGHT, CONFIG.default) is ArmState.HANGING
+
+
+def test_a_straight_arm_rising_toward_a_camera_below_that_reads_forearm_up_is_read_again_in_3d():
+    # Forward from below, the right arm held out and turned toward the camera (a synthetic
+    # foreshortened sample, rounded): it rises straight up the image from a short upper arm, which
+    # the 2D rules read forearm up (Backward); its depth holds it level and straight.
+    nan = math.nan
+    xy = [[430, 277], [399, 368], [322, 346], [293, 282], [262, 166], [472, 378], [594, 422], [596, 525],
+          [328, 588], [nan, nan], [nan, nan], [464, 578], [nan, nan], [nan, nan], [406, 252], [433, 271],
+          [363, 281], [nan, nan]]
+    depth = [119, 161, 93, -217, -392, 229, 222, 117, -80, nan, nan, 29, nan, nan, 120, 131, 172, nan]
+    confidence = np.where(np.isnan(np.array(xy)[:, 0]), 0.0, 0.8)
+    skeleton = Skeleton(np.array(xy, float), confidence, depth=np.array(depth, float))
+    assert DEFAULT.read(without_depth(skeleton), View.AMBIGUOUS).gesture == "Backward"
+    assert DEFAULT.read(skeleton, View.AMBIGUOUS).gesture == "Forward"
+    unread = replace(CONFIG.default, depth_straight_elbow_deg=None)
+    assert GestureClassifier(unread, TABLE, CONFIG.joint_min_confidence).classify(skeleton, View.AMBIGUOUS) == "Backward"
+
+
+def test_a_straight_arm_the_image_shows_long_holds_out_where_stretched_depth_turns_it_past_the_camera():
+    # A person turned from the camera, their depth stretched: the shoulder line swings toward the
+    # camera's axis and the arm held out reads turned 94° from it, yet runs 60 of a shoulder width
+    # of 100 across the image: not end-on, so not pointing at the camera (end-on it stays none).
+    seen_long = _arm(None, (-110.0, 0.0, -31.0), (-155.0, 0.0, -88.0))
+    seen_long[Joint.R_SHOULDER], seen_long[Joint.L_SHOULDER] = (-50.0, 0.0, 45.0), (50.0, 0.0, -45.0)
+    assert classify_arm_3d(seen_long, ArmSide.RIGHT, CONFIG.default) is ArmState.OUT
+    straight_limit = replace(CONFIG.default, depth_bent_max_turn_deg=None)
+    assert classify_arm_3d(seen_long, ArmSide.RIGHT, straight_limit) is ArmState.NONE

@@ -150,8 +150,17 @@ def classify_arm_3d(points: list[Point3], side: ArmSide, profile: GestureProfile
     # ear rests inside the shoulder, a forearm held up or down on an arm out does not, however turned.
     hand_out = float((upper_v + forearm_v) @ bearing) / shoulder_width
     state = level_arm(upper, forearm, up, hand_out, profile)
-    # A straight arm pointing at the camera shows no state; a bent one's forearm still runs up or down.
-    return ArmState.NONE if state is ArmState.OUT and turn > profile.depth_max_turn_deg else state
+    # A straight arm pointing at the camera shows no state, and the image shows it end-on; a bent
+    # one's forearm still runs up or down, and one seen long turns less than the depth says.
+    pointing = turn > profile.depth_max_turn_deg and end_on(points, side, profile)
+    return ArmState.NONE if state is ArmState.OUT and pointing else state
+
+
+def end_on(points: list[Point3], side: ArmSide, profile: GestureProfile) -> bool:
+    """The upper arm shorter in the image (x and y alone) than profile.min_upper_arm_ratio
+    shoulder widths there, as the 2D rules count it seen end-on."""
+    shoulder, elbow, neck = (_joint(points, j)[:2] for j in (side.joints[0], side.joints[1], Joint.NECK))
+    return float(np.linalg.norm(elbow - shoulder)) < profile.min_upper_arm_ratio * 2.0 * float(np.linalg.norm(shoulder - neck))
 
 
 def widest_turn_deg(profile: GestureProfile) -> float:

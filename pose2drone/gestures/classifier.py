@@ -16,7 +16,7 @@ from pose2drone.types import Joint, Skeleton, View
 
 # What the 2D rules read of an arm turned toward the camera: no state (the upper arm end-on) or
 # hanging (an upper arm level toward a camera above runs down the image). Any other state (but a
-# raised one leaning out, an out one upright or bent, a forearm down on a straight elbow:
+# raised one leaning out, an out one upright or bent, a forearm up or down on a straight elbow:
 # GestureClassifier._foreshortened) stands as the image shows it: its x and y are far surer than
 # an estimated depth (BlazePose's z on the development photos reads straight arms held out as
 # bent or hanging).
@@ -111,14 +111,14 @@ class GestureClassifier:
     def _foreshortened(self, points: list[Point], side: ArmSide, flat: ArmState) -> bool:
         """A state foreshortening may have made of another: FORESHORTENED_READINGS, and raised with
         the upper arm leaning out past profile.depth_raised_min_beta_deg from the shoulder line (one
-        held out level toward a camera below rises in the image); out or forearm down where the
-        image cannot tell them apart (_out_foreshortened, _down_foreshortened)."""
+        held out level toward a camera below rises in the image); out, forearm up or down where the
+        image cannot tell them apart (_out_foreshortened, _upright_foreshortened)."""
         if flat in FORESHORTENED_READINGS:
             return True
         if flat is ArmState.OUT:
             return self._out_foreshortened(points, side)
-        if flat is ArmState.FOREARM_DOWN:
-            return self._down_foreshortened(points, side)
+        if flat in (ArmState.FOREARM_DOWN, ArmState.FOREARM_UP):
+            return self._upright_foreshortened(points, side)
         least = self.profile.depth_raised_min_beta_deg
         return flat is ArmState.RAISED and least is not None and upper_arm_beta(points, side) > least
 
@@ -131,10 +131,10 @@ class GestureClassifier:
         return ((upright is not None and forearm_off_vertical(points, side) < upright)
                 or (straight is not None and image_elbow_deg(points, side) < straight))
 
-    def _down_foreshortened(self, points: list[Point], side: ArmSide) -> bool:
-        """Forearm down with the elbow straight, past profile.depth_straight_elbow_deg: the 2D rules
-        read it so from a forearm hanging upright, which a straight arm held out toward a camera
-        below shows too."""
+    def _upright_foreshortened(self, points: list[Point], side: ArmSide) -> bool:
+        """Forearm down or up with the elbow straight, past profile.depth_straight_elbow_deg: the 2D
+        rules read it so from a forearm upright on a short upper arm, which a straight arm held out
+        toward a camera above or below shows too (running down or up the image)."""
         straight = self.profile.depth_straight_elbow_deg
         return straight is not None and image_elbow_deg(points, side) > straight
 
