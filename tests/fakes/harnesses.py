@@ -26,7 +26,11 @@ from fakes.fake_vehicle import FORCE_MAGIC, FakeVehicle
 from pose2drone.config import MavlinkConfig, TelloConfig
 from pose2drone.types import Setpoint
 
-LINK_TIMEOUT_S = 0.3
+# The Tello's own default. The contract suite runs on the real clock, and a bridge that hears no
+# state for this long zeroes its stream until the next setpoint. At 0.3 s, one run beside a busy
+# loop per core saw no motion reach the wire after a single send, as a pause of that length
+# between two state datagrams would do. The tests of the bound itself step the bridge's clock.
+LINK_TIMEOUT_S = 1.0
 TAKEOFF_HEIGHT_M = 1.0
 
 
