@@ -10,8 +10,8 @@ import math
 import numpy as np
 
 from pose2drone.config import GestureProfile
-from pose2drone.gestures.arm_state import AngleClass, ArmSide, ArmState, angle_class, in_interval
-from pose2drone.gestures.geometry import Point3
+from pose2drone.gestures.arm_state import AngleClass, ArmSide, ArmState, angle_class, in_interval, seen_end_on
+from pose2drone.gestures.geometry import Point3, norm, sub
 from pose2drone.types import Joint
 
 # Limb lengths against the torso (hips' midpoint to neck; Winter's table, as geometry/body.py),
@@ -167,10 +167,9 @@ def classify_arm_3d(points: list[Point3], side: ArmSide, profile: GestureProfile
 
 
 def end_on(points: list[Point3], side: ArmSide, profile: GestureProfile) -> bool:
-    """The upper arm shorter in the image (x and y alone) than profile.min_upper_arm_ratio
-    shoulder widths there, as the 2D rules count it seen end-on."""
-    shoulder, elbow, neck = (_joint(points, j)[:2] for j in (side.joints[0], side.joints[1], Joint.NECK))
-    return float(np.linalg.norm(elbow - shoulder)) < profile.min_upper_arm_ratio * 2.0 * float(np.linalg.norm(shoulder - neck))
+    """The upper arm seen end-on in the image (x and y alone), as the 2D rules count it."""
+    shoulder, elbow, neck = (points[j][:2] for j in (side.joints[0], side.joints[1], Joint.NECK))
+    return seen_end_on(shoulder, elbow, 2.0 * norm(sub(shoulder, neck)), profile)
 
 
 def widest_turn_deg(profile: GestureProfile) -> float:

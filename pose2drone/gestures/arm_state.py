@@ -156,7 +156,7 @@ def arm_shape(shoulder: Point, elbow: Point, wrist: Point, beta: float, shoulder
               profile: GestureProfile) -> ArmState:
     """The state by the arm's angles (β at the shoulder), before the hand's place is checked."""
     forearm = sub(wrist, elbow)
-    if norm(sub(elbow, shoulder)) < profile.min_upper_arm_ratio * shoulder_width:
+    if seen_end_on(shoulder, elbow, shoulder_width, profile):
         # Pointing at (or away from) the camera, unless a long upright forearm shows the bend.
         least = profile.end_on_min_forearm
         long_forearm = least is not None and norm(forearm) >= least * shoulder_width
@@ -187,6 +187,12 @@ def arm_shape(shoulder: Point, elbow: Point, wrist: Point, beta: float, shoulder
     return {Level.OVER: ArmState.FOREARM_UP, Level.UNDER: ArmState.FOREARM_DOWN}.get(
         level(wrist, elbow, margin), ArmState.NONE
     )
+
+
+def seen_end_on(shoulder: Point, elbow: Point, shoulder_width: float, profile: GestureProfile) -> bool:
+    """The upper arm shorter in the image than profile.min_upper_arm_ratio shoulder widths:
+    pointing at (or away from) the camera."""
+    return norm(sub(elbow, shoulder)) < profile.min_upper_arm_ratio * shoulder_width
 
 
 def upright_forearm(forearm: Point, shoulder_width: float, profile: GestureProfile) -> ArmState:
